@@ -5,8 +5,8 @@ command either completes or raises a :class:`~roboasm.api.errors.WorkcellError` 
 cell exactly as it was. Poses are in the ``world`` frame unless they name another frame (any
 name :meth:`Workcell.frame` accepts); lengths are metres, angles radians.
 
-Named frames: ``home:<robot>``, ``approach:<part>`` (above the part's mate pose along its
-insertion axis), ``slot:<part>`` (its kit-tray slot), ``mate:<part>`` (its design pose in the
+Named frames: ``home:<robot>``, ``approach:<part>`` (the part's mate pose backed off along
+its insertion axis until it clears its host: a straight insert() starts there), ``slot:<part>`` (its kit-tray slot), ``mate:<part>`` (its design pose in the
 assembly clamped in the vise), ``rack:<tool>`` (the tool's rack slot), ``vise``.
 """
 

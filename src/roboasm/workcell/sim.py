@@ -31,7 +31,9 @@ Mat = NDArray[np.float64]
 _APPROACH = 0.08
 """Distance (m) tools are slid out of and into their rack slots."""
 APPROACH = 0.1
-"""How far the ``approach:<part>`` frame stands off the part's mate pose (m)."""
+"""The least distance the ``approach:<part>`` frame stands off the part's mate pose (m)."""
+APPROACH_CLEARANCE = 0.02
+"""Gap (m) between a part at its approach frame and its host's extent along the insertion axis."""
 
 
 class Simulation:
@@ -112,7 +114,7 @@ class Simulation:
         return self.layout.frame(name)
 
     def _approach(self, part: str) -> Pose:
-        """The part's mate frame backed off ``APPROACH`` against its insertion direction."""
+        """The part's mate frame backed off against its insertion direction until it clears its host."""
         mate = self.layout.frame(f"mate:{part}").matrix()
         step = self.handler.step.get(part)
         direction = (
@@ -122,8 +124,18 @@ class Simulation:
         )
         base = self.layout.frame(f"mate:{self.layout.assembly.base_part}").matrix()
         out = mate.copy()
-        out[:3, 3] -= APPROACH * (base[:3, :3] @ direction)
+        out[:3, 3] -= self._standoff(part, direction) * (base[:3, :3] @ direction)
         return Pose.from_matrix(out)
+
+    def _standoff(self, part: str, direction: NDArray[np.float64]) -> float:
+        """Back-off that takes the part clear of its host along ``direction`` (assembly frame)."""
+        step = self.handler.step.get(part)
+        if step is None or step.host is None:
+            return APPROACH
+        a = self.layout.assembly
+        lead = _span(a.part(part).bbox.min, a.part(part).bbox.max, direction)[1]
+        host_start = _span(a.part(step.host).bbox.min, a.part(step.host).bbox.max, direction)[0]
+        return max(APPROACH, lead - host_start + APPROACH_CLEARANCE)
 
     def flange_to_tcp(self, robot: str) -> Mat:
         """Flange -> TCP of the mounted tool (identity without a tool)."""
@@ -239,3 +251,10 @@ class Simulation:
     def _known_tool(self, tool: str) -> None:
         if tool not in self.cell.state.tools:
             raise NameNotFoundError("tool", tool, list(self.cell.state.tools))
+
+
+def _span(lo: Sequence[float], hi: Sequence[float], axis: NDArray[np.float64]) -> tuple[float, float]:
+    """The extent of the box ``lo``..``hi`` along ``axis``."""
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    along = corners @ axis
+    return float(along.min()), float(along.max())
