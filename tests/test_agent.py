@@ -69,10 +69,10 @@ def test_no_private_term_is_ever_sent_and_replies_are_revealed() -> None:
 
 
 def test_templates_are_package_data_rendered_strictly() -> None:
-    assert {"sga_role.j2", "sga_rules.j2"} <= set(template_names())
-    assert "Behavior for this agent: Pick." in render("sga_rules.j2", behavior="Pick")
+    assert {"sga_role.j2", "sga_rules.j2", "tda_role.j2", "tda_context.j2"} <= set(template_names())
+    assert "You handle Pick subtasks." in render("sga_examples.j2", behavior="Pick", examples=[])
     with pytest.raises(jinja2.UndefinedError):
-        render("sga_rules.j2")
+        render("sga_examples.j2", behavior="Pick")
 
 
 def test_agents_never_import_the_workcell() -> None:

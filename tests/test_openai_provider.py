@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import time
+
+import openai  # noqa: F401  (its import is paid at collection, not inside a test)
 import pytest
 
 from roboasm.agents.agent import Agent, History
 from roboasm.agents.aliases import Aliases
-from roboasm.llm.base import Message, ProviderError
+from roboasm.llm.base import Message, ProviderError, ProviderTimeoutError
 from roboasm.llm.openai_provider import OpenAIProvider
+from roboasm.llm.pricing import price_of
 
 from .fake_llm_server import FakeLLM
 
@@ -50,3 +54,62 @@ def test_no_private_term_reaches_the_wire() -> None:
     wire = str(server.log).lower()
     assert all(term.lower() not in wire for term in secrets) and "axle-a" in wire
     assert reply.text == "I will insert Aera-Trucks-4140-Axle-+4MM for Acme Skate Co."
+
+
+def test_a_streamed_completion_is_assembled_with_its_usage() -> None:
+    text = "```python\ndef main(workcell):\n    workcell.home()\n```"
+    with FakeLLM([text]) as server:
+        reply = OpenAIProvider("gpt-4o", base_url=server.url, retries=0, stream=True).complete(
+            [Message(role="user", content="go")]
+        )
+    body = server.log[0]["body"]
+    assert body["stream"] is True and body["stream_options"] == {"include_usage": True}
+    assert reply.text == text and reply.model == "gpt-4o"
+    assert (reply.usage.input_tokens, reply.usage.output_tokens, reply.usage.cached_tokens) == (11, 7, 3)
+
+
+@pytest.mark.parametrize("stream", [False, True])
+def test_the_cost_is_estimated_from_the_price_table(stream: bool) -> None:
+    with FakeLLM(["ok"]) as server:
+        reply = OpenAIProvider("gpt-4o-2024-08-06", base_url=server.url, retries=0, stream=stream).complete(
+            [Message(role="user", content="x")]
+        )
+    assert price_of(reply.model).key == "gpt-4o"
+    assert reply.usage.cost_usd == pytest.approx((8 * 2.50 + 3 * 1.25 + 7 * 10.00) / 1e6)
+
+
+def test_a_local_model_costs_nothing() -> None:
+    with FakeLLM(["ok"]) as server:
+        reply = OpenAIProvider("llama3:8b", base_url=server.url, retries=0).complete(
+            [Message(role="user", content="x")]
+        )
+    assert reply.usage.cost_usd == 0.0 and not price_of("llama3:8b").priced
+
+
+@pytest.mark.parametrize("stream", [False, True])
+def test_a_refusal_is_a_provider_error(stream: bool) -> None:
+    with (
+        FakeLLM([{"refusal": "I can't help with that."}]) as server,
+        pytest.raises(
+            ProviderError, match=r"^openai-compatible:m@.*refused to answer: I can't help with that"
+        ),
+    ):
+        OpenAIProvider("m", base_url=server.url, retries=0, stream=stream).complete(
+            [Message(role="user", content="x")]
+        )
+
+
+def test_a_slow_reply_times_out() -> None:
+    with FakeLLM([{"sleep": 2.0, "text": "late"}]) as server:
+        started = time.monotonic()
+        with pytest.raises(ProviderTimeoutError, match="timed out"):
+            OpenAIProvider("m", base_url=server.url, retries=0, timeout=0.3).complete(
+                [Message(role="user", content="x")]
+            )
+    assert time.monotonic() - started < 1.5
+
+
+def test_a_missing_key_names_the_variable(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    with pytest.raises(ProviderError, match="set OPENAI_API_KEY"):
+        OpenAIProvider("gpt-4o")

@@ -7,7 +7,7 @@ import pytest
 
 from roboasm.types import Behavior, Pose, Subtask
 from roboasm.verify.postconditions import verify_subtask
-from roboasm.workcell.sim import Simulation
+from roboasm.workcell.sim import APPROACH, Simulation
 
 from .programs import truck_reference as ref
 
@@ -89,7 +89,7 @@ def test_tool_clamp_home_and_move_checks(sim: Simulation) -> None:
     )
     assert verify_subtask(_task(Behavior.MOVE, robot="robot_right", target=target), before, sim) is None
     far = verify_subtask(_task(Behavior.MOVE, robot="robot_right", target=f"mate:{kingpin}"), before, sim)
-    assert far is not None and far.numbers["distance_mm"] == pytest.approx(100, abs=1)
+    assert far is not None and far.numbers["distance_mm"] == pytest.approx(APPROACH * 1e3, abs=1)
 
 
 def test_detect_needs_a_fresh_detection_near_the_truth(sim: Simulation) -> None:

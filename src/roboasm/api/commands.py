@@ -6,8 +6,9 @@ cell exactly as it was. Poses are in the ``world`` frame unless they name anothe
 name :meth:`Workcell.frame` accepts); lengths are metres, angles radians.
 
 Named frames: ``home:<robot>``, ``approach:<part>`` (the part's mate pose backed off along
-its insertion axis until it clears its host: a straight insert() starts there), ``slot:<part>`` (its kit-tray slot), ``mate:<part>`` (its design pose in the
-assembly clamped in the vise), ``rack:<tool>`` (the tool's rack slot), ``vise``.
+its insertion axis until it clears its host: a straight insert() starts there), ``slot:<part>``
+(its kit-tray slot), ``mate:<part>`` (its design pose in the assembly clamped in the vise),
+``rack:<tool>`` (the tool's rack slot), ``vise``.
 """
 
 from __future__ import annotations
@@ -33,6 +34,14 @@ class Gripper(Protocol):
     @property
     def holding(self) -> str | None:
         """Id of the part between the fingers, or None."""
+        ...
+
+    @property
+    def held_grasp(self) -> Pose | None:
+        """The TCP pose relative to the held part (the grasp it actually has), or None if empty.
+
+        ``frame("approach:<part>") ∘ held_grasp`` is where the TCP must go to bring the part there.
+        """
         ...
 
     def open(self, width: float | None = None) -> None:

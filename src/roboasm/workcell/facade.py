@@ -10,6 +10,8 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from roboasm.api.errors import NameNotFoundError, ToolError
 from roboasm.api.types import Detection, Joints, PartInfo, ToolInfo
 from roboasm.types import Pose
@@ -101,6 +103,14 @@ class _Gripper:
     @property
     def holding(self) -> str | None:
         return self._sim.handler.holding(self._tool) or self._sim.cell.state.gripping.get(self._tool)
+
+    @property
+    def held_grasp(self) -> Pose | None:
+        part = self.holding
+        if part is None:
+            return None
+        tcp = self._sim.cell.tcp(self._tool)
+        return Pose.from_matrix(np.linalg.inv(self._sim.cell.part_pose(part)) @ tcp, frame=f"part:{part}")
 
     def move_cartesian(self, pose: Pose) -> None:
         with self._sim.command(self._robot, "move_cartesian", pose=pose) as path:
@@ -196,7 +206,7 @@ class Facade:
                 name=p.description or p.id,
                 part_class=p.part_class,
                 mass=p.mass,
-                size=p.bbox.size,
+                size=_extents(*self._sim.handler.local_box[p.id]),
                 host=hosts[p.id].host if p.id in hosts else None,
                 insert_axis=hosts[p.id].direction if p.id in hosts else None,
             )
@@ -224,3 +234,8 @@ class Facade:
         if (part, tool) not in grasps:
             raise NameNotFoundError("grasp", f"{part} with {tool}", [f"{p} with {t}" for p, t in grasps])
         return grasps[(part, tool)]
+
+
+def _extents(lo: Any, hi: Any) -> tuple[float, float, float]:
+    """Box extents along the part's own axes, rounded to 0.1 mm."""
+    return (round(float(hi[0] - lo[0]), 4), round(float(hi[1] - lo[1]), 4), round(float(hi[2] - lo[2]), 4))

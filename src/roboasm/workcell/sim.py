@@ -30,7 +30,7 @@ __all__ = ["Simulation"]
 Mat = NDArray[np.float64]
 _APPROACH = 0.08
 """Distance (m) tools are slid out of and into their rack slots."""
-APPROACH = 0.1
+APPROACH = 0.02
 """The least distance the ``approach:<part>`` frame stands off the part's mate pose (m)."""
 APPROACH_CLEARANCE = 0.02
 """Gap (m) between a part at its approach frame and its host's extent along the insertion axis."""

@@ -1,0 +1,141 @@
+"""The Script Generation Agent: one per subtask, writing ``main(workcell)`` until it is verified.
+
+Its history is the paper's (R, L, A, W, D, E, S1, X1, ..., Sn): the role and scripting rules, the
+assembly information and workcell constants, the API reference, the examples of its behavior, then
+each script it wrote and the error that script met. The system guidelines and the first two
+context messages do not depend on the behavior, so every SGA of a run shares them byte for byte
+(the prefix a provider can cache).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from roboasm.agents.agent import Agent, History
+from roboasm.agents.aliases import Aliases
+from roboasm.agents.prompts import render
+from roboasm.facts import CellFacts
+from roboasm.llm.base import Message, Provider, Usage
+from roboasm.types import Behavior, Subtask
+
+__all__ = [
+    "ExampleScript",
+    "Judge",
+    "Judgement",
+    "ScriptGenerationAgent",
+    "ScriptResult",
+    "sga_history",
+]
+
+
+class ExampleScript(Protocol):
+    """A few-shot example: a title, the subtask it solves and its source."""
+
+    @property
+    def title(self) -> str: ...
+    @property
+    def subtask(self) -> Subtask: ...
+    @property
+    def source(self) -> str: ...
+
+
+@dataclass(frozen=True)
+class Judgement:
+    """The caller's verdict on one reply: passed, the stage reached, the feedback, the script."""
+
+    passed: bool
+    stage: str
+    feedback: str = ""
+    script: str | None = None
+
+
+Judge = Callable[[str, int], Judgement]
+"""Judges a reply (its text and the attempt number): extraction, checks, isolated run, verification."""
+
+
+@dataclass(frozen=True)
+class ScriptResult:
+    """The outcome for one subtask: the verified script (or None), every judgement, the history."""
+
+    subtask: Subtask
+    script: str | None
+    judgements: list[Judgement]
+    history: History
+    usage: list[Usage] = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        """True if a script was verified."""
+        return self.script is not None
+
+    @property
+    def attempts(self) -> int:
+        """How many replies were judged."""
+        return len(self.judgements)
+
+
+def sga_history(
+    facts: CellFacts, behavior: Behavior, reference: str, examples: Sequence[ExampleScript]
+) -> History:
+    """An SGA's system guidelines and task context; only the last context message depends on ``behavior``."""
+    system = render("sga_role.j2", robots=[r.name for r in facts.robots]) + "\n" + render("sga_rules.j2")
+    shown = [
+        {
+            "title": e.title,
+            "subtask_json": e.subtask.model_dump_json(exclude_none=True),
+            "source": e.source if e.source.endswith("\n") else e.source + "\n",
+        }
+        for e in examples
+    ]
+    return History(
+        system=[Message(role="system", content=system)],
+        context=[
+            Message(role="user", content=render("sga_context.j2", facts=facts)),
+            Message(role="user", content=render("sga_reference.j2", reference=reference)),
+            Message(role="user", content=render("sga_examples.j2", behavior=behavior.value, examples=shown)),
+        ],
+    )
+
+
+class ScriptGenerationAgent:
+    """Writes the script of one subtask; every attempt and its error stay in the history."""
+
+    def __init__(
+        self,
+        provider: Provider,
+        facts: CellFacts,
+        behavior: Behavior,
+        reference: str,
+        examples: Sequence[ExampleScript],
+        *,
+        aliases: Aliases | None = None,
+    ) -> None:
+        self.behavior = behavior
+        self.agent = Agent(provider, sga_history(facts, behavior, reference, examples), aliases)
+
+    @property
+    def history(self) -> History:
+        """The history so far (system, context, runtime)."""
+        return self.agent.history
+
+    def generate(self, subtask: Subtask, judge: Judge, max_attempts: int = 5) -> ScriptResult:
+        """Ask for a script for ``subtask`` until ``judge`` passes one, at most ``max_attempts`` times."""
+        if subtask.behavior != self.behavior:
+            raise ValueError(f"this agent writes {self.behavior.value} scripts, not {subtask.behavior.value}")
+        prompt = render(
+            "sga_task.j2",
+            subtask_json=subtask.model_dump_json(exclude_none=True),
+            description=subtask.description,
+        )
+        judgements: list[Judgement] = []
+        for attempt in range(1, max_attempts + 1):
+            verdict = judge(self.agent.ask(prompt).text, attempt)
+            judgements.append(verdict)
+            if verdict.passed:
+                return ScriptResult(subtask, verdict.script, judgements, self.history, list(self.agent.usage))
+            prompt = render(
+                "sga_feedback.j2", attempt=attempt, stage=verdict.stage, feedback=verdict.feedback
+            )
+        return ScriptResult(subtask, None, judgements, self.history, list(self.agent.usage))

@@ -1,0 +1,93 @@
+"""The facts about one design in one cell that every agent's prompt states, as plain data.
+
+Built once per run from the assembly information and the workcell configuration (by
+``roboasm.pipeline.context``), rendered into the prompts as readable text *and* as one JSON block,
+so that a language model and the built-in planner read exactly the same thing. Nothing here
+imports the workcell: the agents see these facts, the API reference and the feedback, no more.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from roboasm.types import PartId, Vec3
+
+__all__ = ["FACTS_HEADING", "CellFacts", "PartFact", "RobotFact", "ToolFact", "facts_from_text"]
+
+FACTS_HEADING = "## Design and cell facts (JSON)"
+"""The heading line directly above the facts' JSON block in a prompt."""
+
+_BLOCK = re.compile(re.escape(FACTS_HEADING) + r"\s*\n```json\n(.*?)\n```", re.DOTALL)
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+class PartFact(_Frozen):
+    """One part instance as the agents know it."""
+
+    id: PartId
+    name: str = Field(description="The CAD name (privacy aliases apply on the wire).")
+    description: str = Field(description="General language description, e.g. 'hex nut'.")
+    part_class: str
+    mass: float = Field(description="kg")
+    size: Vec3 = Field(description="Bounding-box extents in the part's frame (m).")
+    host: PartId | None = Field(default=None, description="Part it goes onto or into; None for the base.")
+    relation: str = Field(description="base, onto, into or against.")
+    insert_axis: Vec3 | None = Field(default=None, description="Insertion direction, assembly frame.")
+    threaded: bool = Field(default=False, description="Run down a thread: needs a ratcheting tool.")
+
+
+class ToolFact(_Frozen):
+    """One gripper or tool in the rack."""
+
+    name: str
+    title: str
+    description: str
+    holds: tuple[str, ...] = Field(description="Part classes it can hold.")
+    min_width: float
+    max_width: float
+    max_mass: float
+    stroke: float
+    ratcheting: bool
+
+
+class RobotFact(_Frozen):
+    """One robot and the tool mounted on it when the run starts."""
+
+    name: str
+    mounted: str | None = None
+    camera: str | None = None
+
+
+class CellFacts(_Frozen):
+    """Everything an agent is told about the design and the workcell."""
+
+    design: str
+    base_part: PartId
+    mode: str = Field(description="kitted (parts in known tray slots) or assorted (find them by camera).")
+    parts: tuple[PartFact, ...] = Field(description="In assembly-sequence order, base part first.")
+    tools: tuple[ToolFact, ...]
+    robots: tuple[RobotFact, ...]
+    cameras: tuple[str, ...] = ()
+
+    def part(self, part: str) -> PartFact:
+        """The part with id ``part`` (KeyError if unknown)."""
+        for fact in self.parts:
+            if fact.id == part:
+                return fact
+        raise KeyError(part)
+
+    def block(self) -> str:
+        """The facts as the JSON block the prompts carry (heading included)."""
+        return f"{FACTS_HEADING}\n```json\n{self.model_dump_json(indent=1)}\n```"
+
+
+def facts_from_text(text: str) -> CellFacts | None:
+    """The facts block in ``text`` (a prompt), or None if there is none."""
+    match = _BLOCK.search(text)
+    return None if match is None else CellFacts.model_validate(json.loads(match.group(1)))

@@ -1,0 +1,99 @@
+"""The built-in planner's decomposition rules: facts in, a plan in the agents' format out.
+
+Rules, in assembly-sequence order: for each part choose the tool (one that holds its class, its
+mass and its width; a ratcheting one if it runs down a thread), then the robot (the one that has
+that tool mounted, else the one whose mounted tool is needed again latest); then ChangeTool if
+needed, Pick, Move to the part's approach frame, Insert / Fasten / Place, Release; Clamp after the
+base part; Home for every robot at the end. No design, part or tool name appears here: everything
+comes from the facts the prompt carries.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from roboasm.facts import CellFacts, PartFact, ToolFact
+
+__all__ = ["Step", "decompose"]
+
+
+@dataclass(frozen=True)
+class Step:
+    """One planned subtask, before it becomes JSON."""
+
+    behavior: str
+    description: str
+    robot: str | None = None
+    part: str | None = None
+    host: str | None = None
+    tool: str | None = None
+    target: str | None = None
+
+
+def decompose(facts: CellFacts) -> list[Step]:
+    """The plan for assembling every part in ``facts`` in sequence order."""
+    tools = [choose_tool(facts, p) for p in facts.parts]
+    mounted = {r.name: r.mounted for r in facts.robots}
+    steps: list[Step] = []
+    for k, (part, tool) in enumerate(zip(facts.parts, tools, strict=True)):
+        robot = _choose_robot(mounted, tool, [t.name for t in tools[k + 1 :]])
+        if mounted[robot] != tool.name:
+            steps.append(Step("ChangeTool", f"{robot} mounts {tool.title}", robot=robot, tool=tool.name))
+            mounted[robot] = tool.name
+        steps += _part_steps(facts, part, robot, tool)
+    steps += [Step("Home", f"{r.name} returns to its home pose", robot=r.name) for r in facts.robots]
+    return steps
+
+
+def choose_tool(facts: CellFacts, part: PartFact) -> ToolFact:
+    """The first tool that can hold ``part`` (class, mass, width), preferring ratcheting if threaded."""
+    able = [t for t in facts.tools if part.part_class in t.holds and part.mass <= t.max_mass]
+    fits = [t for t in able if t.min_width <= min(part.size) and min(part.size) <= t.max_width] or able
+    if not fits:
+        fits = list(facts.tools[:1])  # nothing fits: the plan check will say so, naming the tools
+    if part.threaded:
+        fits = sorted(fits, key=lambda t: not t.ratcheting)
+    return fits[0]
+
+
+def _choose_robot(mounted: dict[str, str | None], tool: ToolFact, later: list[str]) -> str:
+    """Who has ``tool`` already, else whose mounted tool is needed again latest (never: first)."""
+    for robot, name in mounted.items():
+        if name == tool.name:
+            return robot
+
+    def next_use(robot: str) -> int:
+        name = mounted[robot]
+        return later.index(name) if name in later else len(later) + (1 if name is None else 0)
+
+    return max(mounted, key=next_use)
+
+
+def _part_steps(facts: CellFacts, part: PartFact, robot: str, tool: ToolFact) -> list[Step]:
+    what = f"{part.description} ({part.id})"
+    steps = [
+        Step(
+            "Pick",
+            f"{robot} picks {what} from its slot",
+            robot,
+            part.id,
+            tool=tool.name,
+            target=f"slot:{part.id}",
+        ),
+        Step(
+            "Move",
+            f"{robot} brings {what} to its approach pose",
+            robot,
+            part.id,
+            target=f"approach:{part.id}",
+        ),
+    ]
+    if part.host is None:
+        steps.append(Step("Place", f"{robot} places {what} in the vise", robot, part.id, target="vise"))
+    else:
+        verb = "Fasten" if part.threaded else "Insert"
+        steps.append(Step(verb, f"{robot} {verb.lower()}s {what} on {part.host}", robot, part.id, part.host))
+    steps.append(Step("Release", f"{robot} releases {what} and backs away", robot, part.id))
+    if part.id == facts.base_part:
+        steps.append(Step("Clamp", f"the vise clamps {what}", part=part.id))
+    return steps

@@ -1,0 +1,94 @@
+"""The built-in planner's scripts: one template per behavior, filled from the subtask and the facts.
+
+Feedback changes the next attempt deterministically: a collision with another robot (or an arm or
+tool colliding with a tool) parks the other robots first; any other collision toggles coming in
+from above; a camera that cannot see the part looks from above the part's slot first.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+from importlib import resources
+from typing import Any
+
+from roboasm.facts import CellFacts
+
+__all__ = ["THREAD_START", "script_for"]
+
+THREAD_START = 0.01
+"""A threaded part stops this far short of its seat before it is run down (m)."""
+SLENDER = 4.0
+"""A part at least this many times longer than thick is held near its trailing end."""
+END_MARGIN = 0.008
+"""How far from its trailing end a slender part is held (m)."""
+VIA = 0.15
+"""Height of the via-point above a target when a move comes in from above (m)."""
+
+
+@cache
+def _environment() -> Any:
+    import jinja2
+
+    folder = resources.files("roboasm.planner").joinpath("templates")
+    env = jinja2.Environment(
+        loader=jinja2.FunctionLoader(lambda name: folder.joinpath(name).read_text(encoding="utf-8")),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+    env.filters["py"] = repr
+    return env
+
+
+def script_for(facts: CellFacts, subtask: dict[str, Any], feedback: list[str]) -> str:
+    """The source of the script for ``subtask`` given the feedback on earlier attempts."""
+    values = {f: subtask.get(f) for f in ("robot", "part", "host", "tool", "target")}
+    values |= _options(facts, subtask, feedback)
+    values["title"] = subtask.get("description") or subtask["behavior"]
+    name = f"{str(subtask['behavior']).lower()}.py.j2"
+    return str(_environment().get_template(name).render(**values))
+
+
+def _options(facts: CellFacts, subtask: dict[str, Any], feedback: list[str]) -> dict[str, Any]:
+    robot = subtask.get("robot")
+    others = [r.name for r in facts.robots if r.name != robot]
+    collided = [f for f in feedback if "collision" in f.lower()]
+    with_robot = any(o in f or _between_machines(f) for f in collided for o in others)
+    return {
+        "park": with_robot,
+        "via": VIA if _from_above(facts, subtask) != bool(collided and not with_robot) else 0,
+        "look": VIA if any("DetectionError" in f for f in feedback) else 0,
+        "camera": _camera(facts, robot),
+        "assorted": facts.mode == "assorted",
+        "thread_start": THREAD_START,
+        "trailing": _slender(facts, subtask),
+        "end_margin": END_MARGIN,
+    }
+
+
+def _slender(facts: CellFacts, subtask: dict[str, Any]) -> bool:
+    """A part much longer than it is thick that goes into a host (a shaft, an axle, a pin)."""
+    part = subtask.get("part")
+    if part is None:
+        return False
+    fact = facts.part(str(part))
+    return fact.host is not None and max(fact.size) >= SLENDER * min(fact.size)
+
+
+def _from_above(facts: CellFacts, subtask: dict[str, Any]) -> bool:
+    """Approach frames of parts not inserted downwards are reached through a point above them."""
+    target, part = str(subtask.get("target") or ""), subtask.get("part")
+    if not target.startswith("approach:") or part is None:
+        return False
+    axis = facts.part(str(part)).insert_axis
+    return axis is not None and axis[2] > -0.5
+
+
+def _camera(facts: CellFacts, robot: str | None) -> str | None:
+    own = next((r.camera for r in facts.robots if r.name == robot and r.camera), None)
+    return own or (facts.cameras[0] if facts.cameras else None)
+
+
+def _between_machines(feedback: str) -> bool:
+    """A collision of an arm or tool with an arm or tool (maybe another robot's), not with a part."""
+    return any(f"({kind})" in feedback for kind in ("robot-robot", "robot-tool", "tool-robot", "tool-tool"))
