@@ -8,6 +8,8 @@ Each request takes the next step of the script:
 * a ``str``: the reply text;
 * an ``int``: that HTTP error status (with ``retry-after-ms: 1`` so SDK retries are instant);
 * a ``dict``: ``{"text": ..., "sleep": seconds}`` (a slow reply) or ``{"refusal": "..."}``.
+* a callable: called with the request's messages as ``(role, text)`` pairs (see :func:`wire_messages`),
+  it returns one of the above -- a model on the wire that sees exactly what was sent.
 
 Every request is logged (path, headers without credentials, JSON body) so tests can check exactly
 what went over the wire. Point the OpenAI SDK at ``server.url`` (``.../v1``), the Anthropic SDK at
@@ -21,7 +23,7 @@ import threading
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any
 
-__all__ = ["ANTHROPIC_USAGE", "OPENAI_USAGE", "FakeLLM"]
+__all__ = ["ANTHROPIC_USAGE", "OPENAI_USAGE", "FakeLLM", "wire_messages"]
 
 OPENAI_USAGE = {
     "prompt_tokens": 11,
@@ -78,6 +80,8 @@ def _handler(owner: FakeLLM) -> type[BaseHTTPRequestHandler]:
                 return
             api = "anthropic" if self.path.endswith("/messages") else "openai"
             step = owner.next_step()
+            if callable(step):
+                step = step(wire_messages(api, body))
             if isinstance(step, int):
                 self._json(step, _error(api, step), {"retry-after-ms": "1"})
                 return
@@ -217,3 +221,17 @@ def _anthropic_events(model: str, step: dict[str, Any], body: dict[str, Any]) ->
     stopped = {"stop_reason": stop, "stop_sequence": None, "stop_details": _refusal_details(step)}
     delta = {"delta": stopped, "usage": {"output_tokens": 7}}
     return [*events, _sse("message_delta", delta), _sse("message_stop", {})]
+
+
+def wire_messages(api: str, body: dict[str, Any]) -> list[tuple[str, str]]:
+    """The ``(role, text)`` pairs of a request body in either format (system first)."""
+    out: list[tuple[str, str]] = []
+    system = body.get("system")
+    if system:
+        out.append(("system", system if isinstance(system, str) else "".join(b["text"] for b in system)))
+    for m in body.get("messages", []):
+        content = m["content"]
+        text = content if isinstance(content, str) else "".join(b.get("text", "") for b in content)
+        out.append((m["role"], text))
+    del api
+    return out

@@ -13,7 +13,7 @@ from pathlib import Path
 import click
 
 from roboasm import __version__
-from roboasm.errors import InputError
+from roboasm.errors import InputError, RoboasmError
 
 __all__ = ["cli", "main"]
 
@@ -135,6 +135,28 @@ def exec_command(
         sys.exit(1)
 
 
+@cli.command()
+@click.argument("design", type=click.Path(path_type=Path))
+@click.option("--task", required=True, help='The task in plain words, e.g. "Assemble the skateboard truck".')
+@click.option(
+    "--llm",
+    default=None,
+    help="builtin, openai:MODEL, anthropic:MODEL, openai-compatible:MODEL@URL, "
+    "replay:CASSETTE or files:DIR (default: the design's roboasm.toml, then yours, then builtin).",
+)
+@click.option("-o", "--output", type=click.Path(path_type=Path), default=Path("plan.json"), show_default=True)
+@click.option("--max-attempts", type=click.IntRange(1, 20), default=3, show_default=True)
+def plan(design: Path, task: str, llm: str | None, output: Path, max_attempts: int) -> None:
+    """Run the Task Decomposition Agent alone: a verified plan for DESIGN, to review before any script."""
+    from roboasm.pipeline.plan import plan_to_file
+
+    report = plan_to_file(design, task, llm, output, max_attempts=max_attempts)
+    for line in report.lines():
+        click.echo(line, err=True)
+    if report.result.plan is None:
+        sys.exit(1)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the CLI; user errors become one line on stderr and exit code 2."""
     try:
@@ -142,6 +164,9 @@ def main(argv: list[str] | None = None) -> None:
     except InputError as exc:
         click.echo(f"roboasm: error: {exc.one_line()}", err=True)
         sys.exit(exc.exit_code)
+    except RoboasmError as exc:  # outside our control (a provider failed after its retries)
+        click.echo(f"roboasm: error: {exc}", err=True)
+        sys.exit(1)
     except click.exceptions.Abort:
         click.echo("roboasm: aborted", err=True)
         sys.exit(130)

@@ -1,6 +1,8 @@
 """Privacy aliases: sensitive terms swapped for aliases on the way out, and back on the way in.
 
-Matching is case-insensitive and longest-first, so ``ACME-4140`` is replaced before ``ACME``.
+Matching is case-insensitive and longest-first, so ``ACME-4140`` is replaced before ``ACME``. An
+all-lower-case or all-upper-case occurrence gets its replacement in the same case, so an identifier
+such as ``acme_gripper`` survives the round trip (hidden, then revealed) unchanged.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ class Aliases:
             return text
         pattern = re.compile("|".join(re.escape(a) for a, _ in pairs), re.IGNORECASE)
         lookup = {a.lower(): b for a, b in pairs}
-        return pattern.sub(lambda m: lookup[m.group(0).lower()], text)
+        return pattern.sub(lambda m: _same_case(m.group(0), lookup[m.group(0).lower()]), text)
 
     def hide(self, text: str) -> str:
         """Replace every private term by its alias."""
@@ -32,3 +34,12 @@ class Aliases:
     def reveal(self, text: str) -> str:
         """Replace every alias by its private term."""
         return self._swap(text, sorted(((v, k) for k, v in self.terms.items()), key=lambda kv: -len(kv[0])))
+
+
+def _same_case(found: str, replacement: str) -> str:
+    """``replacement`` in the case of ``found`` when that is all lower or all upper case."""
+    if found.islower():
+        return replacement.lower()
+    if found.isupper():
+        return replacement.upper()
+    return replacement

@@ -67,7 +67,7 @@ def _options(facts: CellFacts, subtask: dict[str, Any], feedback: list[str]) -> 
 
 
 def _slender(facts: CellFacts, subtask: dict[str, Any]) -> bool:
-    """A part much longer than it is thick that goes into a host (a shaft, an axle, a pin)."""
+    """A part much longer than it is thick that goes into a host (a shaft or a pin)."""
     part = subtask.get("part")
     if part is None:
         return False

@@ -1,0 +1,112 @@
+"""The built-in planner: a verified plan and verified scripts for the truck and a renamed copy.
+
+Its replies go through the same parsing, plan verification, isolated runner and postconditions as
+a model's; no name of either design appears in its source.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from roboasm.agents.tda import TaskDecompositionAgent
+from roboasm.llm.base import Message, ProviderError
+from roboasm.pipeline.agents import plan_check
+from roboasm.pipeline.context import build_facts
+from roboasm.pipeline.plan import decompose_task, demonstration
+from roboasm.pipeline.sequential import generate_scripts
+from roboasm.planner import NOTICE, BuiltinPlanner
+from roboasm.types import Behavior
+from roboasm.workcell.layout import Layout, load_layout
+from roboasm.workcell.sim import Simulation
+
+from .conftest import ROOT, TRUCK
+from .renamed import renamed_copy
+
+PLANNER = ROOT / "src" / "roboasm" / "planner"
+
+
+def _assemble(layout: Layout) -> tuple[Simulation, list[str]]:
+    """Plan and script the whole design with the built-in planner; returns the sim and failures."""
+    provider = BuiltinPlanner()
+    result = decompose_task(layout, f"Assemble the {layout.assembly.name}", provider)
+    assert result.plan is not None, result.problems
+    sim = Simulation(layout)
+    facts = build_facts(layout.assembly, layout.config)
+    done = generate_scripts(sim, facts, result.plan, provider, max_attempts=3)
+    failures = [f"{r.subtask.id}: {r.judgements[-1].feedback}" for r in done if not r.passed]
+    assert len(done) == len(result.plan) or failures
+    return sim, failures
+
+
+def _all_mated(sim: Simulation) -> list[str]:
+    base = sim.layout.assembly.base_part
+    return [p for p, a in sim.cell.state.parts.items() if p != base and a.reason != "mated"]
+
+
+def test_source_names_no_design_part_or_tool(layout: Layout) -> None:
+    text = "\n".join(p.read_text() for p in sorted(PLANNER.rglob("*")) if p.suffix in (".py", ".j2")).lower()
+    names = {p.name for p in layout.assembly.parts} | {p.description or "" for p in layout.assembly.parts}
+    names |= {g.name for g in layout.config.grippers} | {r.name for r in layout.config.robots}
+    names |= {"kingpin", "axle", "wheel", "bearing", "hanger", "baseplate", "truck", "skateboard", "pulley"}
+    generic = {"base"}  # the baseplate's description is "Base", also the plain word of "base part"
+    assert sorted(n for n in names if n and n.lower() not in generic and n.lower() in text) == []
+
+
+def test_truck_plan_is_verified_with_the_papers_granularity(layout: Layout) -> None:
+    result = decompose_task(layout, "Assemble the skateboard truck", BuiltinPlanner())
+    assert result.plan is not None and result.attempts == 1
+    assert 40 <= len(result.plan) <= 60  # 11 parts: ChangeTool, Pick, Move, Insert/Fasten, Release each
+    behaviors = {s.behavior for s in result.plan}
+    assert {Behavior.PICK, Behavior.MOVE, Behavior.INSERT, Behavior.FASTEN, Behavior.CLAMP} <= behaviors
+    assert plan_check(layout.assembly, layout.config)(result.plan) == []
+
+
+def test_truck_is_assembled_by_verified_scripts(layout: Layout) -> None:
+    sim, failures = _assemble(layout)
+    assert failures == []
+    assert _all_mated(sim) == []
+    assert sim.cell.state.vise_clamped == layout.assembly.base_part
+
+
+def test_a_design_with_random_names_is_assembled(tmp_path: Path) -> None:
+    mapping = renamed_copy(TRUCK, tmp_path / "renamed")
+    layout = load_layout(tmp_path / "renamed")
+    assert "kingpin_gripper" not in {g.name for g in layout.config.grippers} and len(mapping) >= 15
+    sim, failures = _assemble(layout)
+    assert failures == [] and _all_mated(sim) == []
+
+
+def test_it_says_it_is_not_a_language_model(layout: Layout) -> None:
+    facts = build_facts(layout.assembly, layout.config)
+    agent = TaskDecompositionAgent(BuiltinPlanner(), facts, demonstration())
+    agent.decompose("Assemble the skateboard truck", plan_check(layout.assembly, layout.config))
+    reply = agent.history.runtime[-1].content
+    assert NOTICE in reply and "not a language model" in NOTICE
+    assert json.loads(reply.split("```json\n")[1].split("\n```")[0])[0]["id"] == "s01"
+
+
+def test_feedback_changes_the_next_script(layout: Layout) -> None:
+    facts = build_facts(layout.assembly, layout.config)
+    task = '## Subtask (JSON)\n```json\n{"id": "s01", "behavior": "Home", "robot": "robot_left", ' + (
+        '"description": "home"}\n```'
+    )
+    first = [Message(role="user", content=facts.block()), Message(role="user", content=task)]
+    plain = BuiltinPlanner().complete(first).text
+    crash = (
+        "Attempt 1 failed (run):\n[run] CollisionError: collision (robot-robot) "
+        "between 'robot_left/link4' and 'robot_right/link5'"
+    )
+    again = (
+        BuiltinPlanner()
+        .complete([*first, Message(role="assistant", content=plain), Message(role="user", content=crash)])
+        .text
+    )
+    assert "_clear_the_others(workcell)" not in plain and "_clear_the_others(workcell)" in again
+
+
+def test_a_prompt_without_facts_is_refused() -> None:
+    with pytest.raises(ProviderError, match="no design facts"):
+        BuiltinPlanner().complete([Message(role="user", content="Assemble something")])
