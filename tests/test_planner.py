@@ -26,6 +26,7 @@ from .conftest import ROOT, TRUCK
 from .renamed import renamed_copy
 
 PLANNER = ROOT / "src" / "roboasm" / "planner"
+PULLEY = ROOT / "examples" / "pulley_block"
 
 
 def _assemble(layout: Layout) -> tuple[Simulation, list[str]]:
@@ -71,10 +72,12 @@ def test_truck_is_assembled_by_verified_scripts(layout: Layout) -> None:
     assert sim.cell.state.vise_clamped == layout.assembly.base_part
 
 
-def test_a_design_with_random_names_is_assembled(tmp_path: Path) -> None:
-    mapping = renamed_copy(TRUCK, tmp_path / "renamed")
+@pytest.mark.parametrize("design", [TRUCK, PULLEY], ids=["truck", "pulley"])
+def test_a_design_with_random_names_is_assembled(tmp_path: Path, design: Path) -> None:
+    mapping = renamed_copy(design, tmp_path / "renamed")
     layout = load_layout(tmp_path / "renamed")
-    assert "kingpin_gripper" not in {g.name for g in layout.config.grippers} and len(mapping) >= 15
+    now = {g.name for g in layout.config.grippers} | {p.name for p in layout.assembly.parts}
+    assert not set(mapping) & now
     sim, failures = _assemble(layout)
     assert failures == [] and _all_mated(sim) == []
 

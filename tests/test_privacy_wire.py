@@ -43,7 +43,8 @@ def _wire_model(pairs: list[tuple[str, str]]) -> str:
 def test_no_private_term_is_ever_sent(layout: Layout, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("OPENAI_API_KEY", "test-key")
     aliases = Aliases(SECRETS)
-    with FakeLLM([_wire_model] * 12) as server:
+    broken = '```python\ndef main(workcell):\n    raise RuntimeError("no Pin-A from Wheel-Co in the tray")\n```'
+    with FakeLLM([_wire_model, broken] + [_wire_model] * 12) as server:
         provider = OpenAIProvider("gpt-4o", base_url=server.url, retries=0)
         result = decompose_task(layout, "Assemble the skateboard truck", provider, aliases=aliases)
         assert result.plan is not None
@@ -51,8 +52,8 @@ def test_no_private_term_is_ever_sent(layout: Layout, monkeypatch: pytest.Monkey
         facts = build_facts(layout.assembly, layout.config)
         done = generate_scripts(sim, facts, result.plan[:6], provider, aliases=aliases, max_attempts=3)
     assert [r.passed for r in done] == [True] * 6
-    assert any(not j.passed for r in done for j in r.judgements), "no feedback was exercised"
+    assert "no Kingpin from Powell-Peralta" in done[0].judgements[0].feedback  # revealed, then run
     wire = "\n".join(json.dumps(entry["body"]) for entry in server.log).lower()
     assert [t for t in SECRETS if t.lower() in wire] == []
-    assert "pin-a_gripper" in wire and "collisionerror" in wire  # aliased tool names and the feedback
+    assert "pin-a_gripper" in wire and "no pin-a from wheel-co" in wire  # aliased tools and feedback
     assert "kingpin_gripper" in done[0].script  # revealed before it ran

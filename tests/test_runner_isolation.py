@@ -145,7 +145,8 @@ def test_private_members_of_the_proxy_do_not_exist(sim: Simulation) -> None:
     ],
 )
 def test_runaway_scripts_are_stopped(sim: Simulation, source: str, stage: str) -> None:
-    assert _run(sim, source).stage == stage
+    result = _run(sim, source)
+    assert result.stage == stage, result.message
 
 
 def test_printing_a_fake_verdict_is_just_output(sim: Simulation) -> None:

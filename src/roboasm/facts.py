@@ -54,6 +54,7 @@ class ToolFact(_Frozen):
     max_mass: float
     stroke: float
     ratcheting: bool
+    rack_position: Vec3 | None = Field(default=None, description="Its rack slot in the world (m).")
 
 
 class RobotFact(_Frozen):
@@ -62,6 +63,7 @@ class RobotFact(_Frozen):
     name: str
     mounted: str | None = None
     camera: str | None = None
+    base_position: Vec3 = Field(default=(0.0, 0.0, 0.0), description="Its base in the world (m).")
 
 
 class CellFacts(_Frozen):

@@ -26,10 +26,13 @@ def build_facts(assembly: Assembly, config: WorkcellConfig) -> CellFacts:
         base_part=assembly.base_part,
         mode=config.mode,
         parts=tuple(_part(assembly.part(p), steps.get(p)) for p in order),
-        tools=tuple(_tool(g) for g in config.grippers),
+        tools=tuple(_tool(g, config) for g in config.grippers),
         robots=tuple(
             RobotFact(
-                name=r.name, mounted=config.mounted.get(r.name), camera=r.camera.name if r.camera else None
+                name=r.name,
+                mounted=config.mounted.get(r.name),
+                camera=r.camera.name if r.camera else None,
+                base_position=_rounded(r.base.pose().position),
             )
             for r in config.robots
         ),
@@ -63,8 +66,15 @@ def _local_size(part: Part) -> tuple[float, float, float]:
     return (local[0], local[1], local[2])
 
 
-def _tool(g: GripperConfig) -> ToolFact:
+def _rounded(v: tuple[float, float, float]) -> tuple[float, float, float]:
+    return (round(v[0], 4), round(v[1], 4), round(v[2], 4))
+
+
+def _tool(g: GripperConfig, config: WorkcellConfig) -> ToolFact:
+    slot = config.rack.slots.get(g.name)
+    where = config.rack.pose.pose().compose(slot.pose()).position if slot is not None else None
     return ToolFact(
+        rack_position=_rounded(where) if where is not None else None,
         name=g.name,
         title=g.title,
         description=g.description,

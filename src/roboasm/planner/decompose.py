@@ -2,7 +2,8 @@
 
 Rules, in assembly-sequence order: for each part choose the tool (one that holds its class, its
 mass and its width; a ratcheting one if it runs down a thread), then the robot (the one that has
-that tool mounted, else the one whose mounted tool is needed again latest); then ChangeTool if
+that tool mounted, else, of the robots nearest its rack slot, the one whose mounted tool is needed
+again latest); then ChangeTool if
 needed, Pick, Move to the part's approach frame, Insert / Fasten / Place, Release; Clamp after the
 base part; Home for every robot at the end. No design, part or tool name appears here: everything
 comes from the facts the prompt carries.
@@ -10,11 +11,15 @@ comes from the facts the prompt carries.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from roboasm.facts import CellFacts, PartFact, ToolFact
 
-__all__ = ["Step", "decompose"]
+__all__ = ["NEAR", "Step", "decompose"]
+
+NEAR = 0.25
+"""Robots this much farther (m, in the table plane) from a tool's rack slot than the closest still count."""
 
 
 @dataclass(frozen=True)
@@ -36,7 +41,7 @@ def decompose(facts: CellFacts) -> list[Step]:
     mounted = {r.name: r.mounted for r in facts.robots}
     steps: list[Step] = []
     for k, (part, tool) in enumerate(zip(facts.parts, tools, strict=True)):
-        robot = _choose_robot(mounted, tool, [t.name for t in tools[k + 1 :]])
+        robot = _choose_robot(facts, mounted, tool, [t.name for t in tools[k + 1 :]])
         if mounted[robot] != tool.name:
             steps.append(Step("ChangeTool", f"{robot} mounts {tool.title}", robot=robot, tool=tool.name))
             mounted[robot] = tool.name
@@ -56,17 +61,31 @@ def choose_tool(facts: CellFacts, part: PartFact) -> ToolFact:
     return fits[0]
 
 
-def _choose_robot(mounted: dict[str, str | None], tool: ToolFact, later: list[str]) -> str:
-    """Who has ``tool`` already, else whose mounted tool is needed again latest (never: first)."""
+def _choose_robot(facts: CellFacts, mounted: dict[str, str | None], tool: ToolFact, later: list[str]) -> str:
+    """Who has ``tool`` already; else, of the robots near its rack slot, whose tool is needed latest."""
     for robot, name in mounted.items():
         if name == tool.name:
             return robot
+    near = _near_the_rack_slot(facts, tool)
 
     def next_use(robot: str) -> int:
         name = mounted[robot]
         return later.index(name) if name in later else len(later) + (1 if name is None else 0)
 
-    return max(mounted, key=next_use)
+    return max(near, key=next_use)
+
+
+def _near_the_rack_slot(facts: CellFacts, tool: ToolFact) -> list[str]:
+    """Robots whose base is within ``NEAR`` of the closest one to the tool's slot (all if unknown)."""
+    if tool.rack_position is None:
+        return [r.name for r in facts.robots]
+    slot = tool.rack_position
+
+    def reach(base: tuple[float, float, float]) -> float:
+        return math.hypot(base[0] - slot[0], base[1] - slot[1])
+
+    closest = min(reach(r.base_position) for r in facts.robots)
+    return [r.name for r in facts.robots if reach(r.base_position) <= closest + NEAR]
 
 
 def _part_steps(facts: CellFacts, part: PartFact, robot: str, tool: ToolFact) -> list[Step]:
