@@ -110,3 +110,13 @@ def test_every_feedback_path_then_a_verified_pick(kind: str, layout: Layout, tmp
     replayed = _generate(layout, sim, pick, Replay(cassette))  # no server now
     assert replayed.script == result.script
     assert [j.stage for j in replayed.judgements] == [j.stage for j in result.judgements]
+
+
+def test_every_sga_of_a_run_shares_a_byte_identical_prefix(layout: Layout) -> None:
+    facts = build_facts(layout.assembly, layout.config)
+    histories = [make_sga(BuiltinPlanner(), facts, b).history for b in (Behavior.PICK, Behavior.FASTEN)]
+    first, second = (h.messages() for h in histories)
+    assert first[:3] == second[:3]  # role + rules, assembly + workcell, API reference
+    assert first[3] != second[3] and "Fasten" in second[3].content  # the behavior's own examples
+    again = make_sga(BuiltinPlanner(), build_facts(layout.assembly, layout.config), Behavior.PICK)
+    assert again.history.messages() == first
