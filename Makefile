@@ -29,10 +29,12 @@ types: $(STAMP)
 unit: $(STAMP)
 	$(BIN)/pytest -n 2 -q
 
-## Regenerate the bundled skateboard truck (STEP, assembly.json, meshes, collision pieces).
+## Regenerate the bundled designs, truck and pulley block (STEP, assembly.json, meshes, collision pieces).
 example: $(STAMP)
 	$(BIN)/python examples/skateboard_truck/make_truck.py
 	$(BIN)/roboasm extract examples/skateboard_truck
+	$(BIN)/python examples/pulley_block/make_pulley.py
+	$(BIN)/roboasm extract examples/pulley_block
 
 clean:
 	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache
