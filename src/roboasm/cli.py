@@ -157,6 +157,129 @@ def plan(design: Path, task: str, llm: str | None, output: Path, max_attempts: i
         sys.exit(1)
 
 
+LLM_HELP = (
+    "builtin, openai:MODEL, anthropic:MODEL, openai-compatible:MODEL@URL, replay:CASSETTE or files:DIR "
+    "(default: the design's roboasm.toml, then yours, then builtin)."
+)
+
+
+def _say(line: str) -> None:
+    click.echo(line, err=True)
+
+
+@cli.command()
+@click.argument("design", type=click.Path(path_type=Path))
+@click.option("--task", required=True, help='The task in plain words, e.g. "Assemble the skateboard truck".')
+@click.option("--llm", default=None, help=LLM_HELP)
+@click.option("--parallel", type=click.IntRange(1, 64), default=1, show_default=True, help="SGAs in flight.")
+@click.option("--max-attempts", type=click.IntRange(1, 50), default=5, show_default=True, help="Per subtask.")
+@click.option(
+    "--max-calls", type=click.IntRange(1), default=500, show_default=True, help="Model calls in all."
+)
+@click.option("--max-tokens", type=click.IntRange(1), default=None, help="Input + output tokens in all.")
+@click.option(
+    "--max-cost", type=click.FloatRange(0, min_open=True), default=None, help="Estimated USD in all."
+)
+@click.option("--max-seconds", type=click.FloatRange(0, min_open=True), default=None, help="Wall time.")
+@click.option(
+    "--out", type=click.Path(path_type=Path), default=None, help="Run folder (default: runs/<time>-<design>)."
+)
+@click.option(
+    "--record", type=click.Path(path_type=Path), default=None, help="Record every exchange to a cassette."
+)
+@click.option(
+    "--pictures/--no-pictures", default=True, show_default=True, help="Render the cell after each subtask."
+)
+def run(  # noqa: PLR0917
+    design: Path,
+    task: str,
+    llm: str | None,
+    parallel: int,
+    max_attempts: int,
+    max_calls: int,
+    max_tokens: int | None,
+    max_cost: float | None,
+    max_seconds: float | None,
+    out: Path | None,
+    record: Path | None,
+    pictures: bool,
+) -> None:
+    """Plan TASK on DESIGN, write and verify a script per subtask, and leave the verified program."""
+    from roboasm.pipeline.budget import RunOptions
+    from roboasm.pipeline.jobs import start_run
+
+    options = RunOptions(
+        max_attempts=max_attempts,
+        max_calls=max_calls,
+        max_tokens=max_tokens,
+        max_cost_usd=max_cost,
+        max_seconds=max_seconds,
+        parallel=parallel,
+        pictures=pictures,
+    )
+    outcome = start_run(design, task, llm, out, options, record=record, progress=_say)
+    for line in outcome.lines():
+        _say(line)
+    sys.exit(0 if outcome.ok else 1)
+
+
+@cli.command()
+@click.argument("run_", metavar="RUN")
+@click.option(
+    "--replace", "replace", multiple=True, help="STEP=FILE: put a hand-edited script in place of STEP's."
+)
+@click.option("--llm", default=None, help="Use another provider from here on. " + LLM_HELP)
+def resume(run_: str, replace: tuple[str, ...], llm: str | None) -> None:
+    """Continue RUN (a run folder or id) where it stopped or was killed; no verified subtask is redone."""
+    from roboasm.pipeline.jobs import resume_run
+
+    scripts = {}
+    for item in replace:
+        step, sep, file = item.partition("=")
+        if not sep or not step or not file:
+            raise InputError(f"bad --replace {item!r}", "--replace", "STEP=FILE, e.g. s05=my_release.py")
+        scripts[step] = Path(file)
+    outcome = resume_run(run_, replace=scripts, llm=llm, progress=_say)
+    for line in outcome.lines():
+        _say(line)
+    sys.exit(0 if outcome.ok else 1)
+
+
+@cli.command()
+@click.option("--root", type=click.Path(path_type=Path), default=Path("runs"), show_default=True)
+def runs(root: Path) -> None:
+    """List the runs under ROOT: id, status, subtasks verified, design, task."""
+    from roboasm.pipeline.jobs import list_runs
+
+    for line in list_runs(root):
+        click.echo(line)
+
+
+@cli.command()
+@click.argument("run_", metavar="RUN")
+@click.option("--pictures/--no-pictures", default=True, show_default=True)
+def report(run_: str, pictures: bool) -> None:
+    """Rebuild RUN's scripts, program, pictures and report (HTML and Markdown)."""
+    from roboasm.pipeline.jobs import report_run
+
+    outputs = report_run(run_, pictures=pictures)
+    for note in outputs.notes:
+        _say(note)
+    click.echo(str(outputs.report))
+
+
+@cli.command("replay")
+@click.argument("run_", metavar="RUN")
+def replay_command(run_: str) -> None:
+    """Replay RUN's verified program in a fresh simulation, each step verified, then the whole assembly."""
+    from roboasm.pipeline.jobs import replay_run
+
+    outcome = replay_run(run_)
+    for line in outcome.lines():
+        click.echo(line)
+    sys.exit(0 if outcome.ok else 1)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the CLI; user errors become one line on stderr and exit code 2."""
     try:

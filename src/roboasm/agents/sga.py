@@ -17,7 +17,7 @@ from roboasm.agents.agent import Agent, History
 from roboasm.agents.aliases import Aliases
 from roboasm.agents.prompts import render
 from roboasm.facts import CellFacts
-from roboasm.llm.base import Message, Provider, Usage
+from roboasm.llm.base import Message, Provider, Reply, Usage
 from roboasm.types import Behavior, Subtask
 
 __all__ = [
@@ -120,8 +120,8 @@ class ScriptGenerationAgent:
         """The history so far (system, context, runtime)."""
         return self.agent.history
 
-    def generate(self, subtask: Subtask, judge: Judge, max_attempts: int = 5) -> ScriptResult:
-        """Ask for a script for ``subtask`` until ``judge`` passes one, at most ``max_attempts`` times."""
+    def start(self, subtask: Subtask, note: str = "") -> Reply:
+        """Ask for the first script for ``subtask`` (``note``: extra words, e.g. after a rollback)."""
         if subtask.behavior != self.behavior:
             raise ValueError(f"this agent writes {self.behavior.value} scripts, not {subtask.behavior.value}")
         prompt = render(
@@ -129,13 +129,23 @@ class ScriptGenerationAgent:
             subtask_json=subtask.model_dump_json(exclude_none=True),
             description=subtask.description,
         )
+        return self.agent.ask(prompt + (f"\n{note}\n" if note else ""))
+
+    def revise(self, attempt: int, verdict: Judgement) -> Reply:
+        """Show the error of ``attempt`` and ask for the whole corrected script."""
+        return self.agent.ask(
+            render("sga_feedback.j2", attempt=attempt, stage=verdict.stage, feedback=verdict.feedback)
+        )
+
+    def generate(self, subtask: Subtask, judge: Judge, max_attempts: int = 5) -> ScriptResult:
+        """Ask for a script for ``subtask`` until ``judge`` passes one, at most ``max_attempts`` times."""
+        reply = self.start(subtask)
         judgements: list[Judgement] = []
         for attempt in range(1, max_attempts + 1):
-            verdict = judge(self.agent.ask(prompt).text, attempt)
+            verdict = judge(reply.text, attempt)
             judgements.append(verdict)
             if verdict.passed:
                 return ScriptResult(subtask, verdict.script, judgements, self.history, list(self.agent.usage))
-            prompt = render(
-                "sga_feedback.j2", attempt=attempt, stage=verdict.stage, feedback=verdict.feedback
-            )
+            if attempt < max_attempts:
+                reply = self.revise(attempt, verdict)
         return ScriptResult(subtask, None, judgements, self.history, list(self.agent.usage))

@@ -1,12 +1,15 @@
 """Record every exchange to a cassette; replay it later with no network, exactly.
 
 A cassette is a JSON Lines file: one ``{"messages": [...], "reply": {...}}`` per call, in order.
-Replaying checks that each request equals the recorded one and names the first difference.
+Replaying answers each request with the first unused recording of exactly that request (calls made
+in parallel may arrive in another order); a request never recorded is an error that names the
+first difference from the next recording in order.
 """
 
 from __future__ import annotations
 
 import json
+import threading
 from pathlib import Path
 
 from roboasm.errors import InputError
@@ -20,6 +23,7 @@ class Recorder:
 
     def __init__(self, inner: Provider, cassette: Path) -> None:
         self.inner, self.cassette = inner, cassette
+        self._lock = threading.Lock()
         cassette.parent.mkdir(parents=True, exist_ok=True)
 
     @property
@@ -31,7 +35,7 @@ class Recorder:
         """Ask the wrapped provider and record the exchange."""
         reply = self.inner.complete(messages)
         record = {"messages": [m.model_dump() for m in messages], "reply": reply.model_dump()}
-        with self.cassette.open("a", encoding="utf-8") as out:
+        with self._lock, self.cassette.open("a", encoding="utf-8") as out:
             out.write(json.dumps(record) + "\n")
         return reply
 
@@ -45,6 +49,8 @@ class Replay:
         lines = [line for line in cassette.read_text(encoding="utf-8").splitlines() if line.strip()]
         self.records = [json.loads(line) for line in lines]
         self.cassette, self.position = cassette, 0
+        self.used: set[int] = set()
+        self._lock = threading.Lock()
 
     @property
     def name(self) -> str:
@@ -52,15 +58,27 @@ class Replay:
         return f"replay:{self.cassette}"
 
     def complete(self, messages: list[Message]) -> Reply:
-        """The recorded reply to the recorded request at this position."""
-        if self.position >= len(self.records):
-            raise ReplayDivergenceError(
-                f"{self.cassette}: the run made more calls than the {len(self.records)} recorded"
+        """The recorded reply to this request: the first unused recording of it (calls made in
+        parallel may come in another order); if none, the difference from the next one in order."""
+        with self._lock:
+            sent = [m.model_dump() for m in messages]
+            for k, record in enumerate(self.records):
+                if k not in self.used and record["messages"] == sent:
+                    self.used.add(k)
+                    return Reply.model_validate(record["reply"])
+            self.position = next(
+                (k for k in range(len(self.records)) if k not in self.used), len(self.records)
             )
-        record = self.records[self.position]
-        self._compare([Message.model_validate(m) for m in record["messages"]], messages)
-        self.position += 1
-        return Reply.model_validate(record["reply"])
+            if self.position >= len(self.records):
+                raise ReplayDivergenceError(
+                    f"{self.cassette}: the run made more calls than the {len(self.records)} recorded"
+                )
+            self._compare(
+                [Message.model_validate(m) for m in self.records[self.position]["messages"]], messages
+            )
+            raise ReplayDivergenceError(
+                f"call {self.position + 1} differs from the recording"
+            )  # pragma: no cover
 
     def _compare(self, recorded: list[Message], sent: list[Message]) -> None:
         call = self.position + 1

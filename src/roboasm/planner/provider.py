@@ -49,11 +49,12 @@ def _subtask(messages: list[Message]) -> tuple[dict[str, Any], list[str]] | None
     for k, message in enumerate(messages):
         if message.role != "user":
             continue
-        for block in _JSON.findall(message.content):
-            data = _loads(block)
+        for match in _JSON.finditer(message.content):
+            data = _loads(match.group(1))
             if isinstance(data, dict) and "behavior" in data:
+                note = message.content[match.end() :]  # e.g. why an earlier verified script is redone
                 later = [m.content for m in messages[k + 1 :] if m.role == "user"]
-                return data, later
+                return data, [note, *later]
     return None
 
 

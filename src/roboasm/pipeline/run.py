@@ -1,0 +1,282 @@
+"""The paper's algorithm as the product's main loop: plan, then per subtask generate, run, verify.
+
+The TDA's plan is verified first. Then, in plan order, each subtask's SGA writes a script that is
+judged (static checks, isolated run against the state the verified subtasks before it left,
+postconditions); its error goes back to it. With ``parallel > 1`` the first reply of every subtask
+is requested at once (bounded), and validation still goes in order against checkpointed states.
+A subtask that fails because an earlier script left a robot in its way rolls the run back to that
+earlier subtask, which is written again with that feedback (bounded). Every attempt and every
+verified subtask is written to the run store as it happens; the run stops on any stop condition
+and says why.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass, field
+
+from roboasm.agents.aliases import Aliases
+from roboasm.agents.plans import plan_json
+from roboasm.agents.sga import Judgement, ScriptGenerationAgent
+from roboasm.agents.tda import TaskDecompositionAgent
+from roboasm.errors import InputError
+from roboasm.llm.base import ProviderError, Reply
+from roboasm.pipeline.agents import make_sga, plan_check, script_judge
+from roboasm.pipeline.budget import Budget, MeteredProvider, RunOptions, StopConditionError
+from roboasm.pipeline.context import build_facts
+from roboasm.pipeline.plan import demonstration
+from roboasm.pipeline.records import AttemptRecord, RunRecord
+from roboasm.pipeline.rollback import culprit_of, rollback_note
+from roboasm.pipeline.store import RunStore, now
+from roboasm.types import Subtask
+from roboasm.workcell.layout import Layout
+from roboasm.workcell.sim import Simulation
+from roboasm.workcell.state import CellState
+
+__all__ = ["Pipeline", "Progress"]
+
+Progress = Callable[[str], None]
+"""Receives one line per event (plan verified, subtask verified or failed, rollback)."""
+
+
+@dataclass
+class _Job:
+    """One subtask's SGA and its next reply (maybe still being generated)."""
+
+    agent: ScriptGenerationAgent
+    reply: Future[tuple[Reply, float]] | tuple[Reply, float] | None = None
+    reuse: str | None = None
+    manual: bool = False
+    note: str = ""
+    attempts: list[Judgement] = field(default_factory=list)
+
+
+def _timed(call: Callable[[], Reply]) -> tuple[Reply, float]:
+    start = time.monotonic()
+    reply = call()
+    return reply, time.monotonic() - start
+
+
+def _start(job: _Job, subtask: Subtask) -> tuple[Reply, float]:
+    return _timed(lambda: job.agent.start(subtask, job.note))
+
+
+class Pipeline:
+    """Runs (or resumes) the run stored in ``store`` to its end or to a stop condition."""
+
+    def __init__(
+        self,
+        store: RunStore,
+        layout: Layout,
+        provider: MeteredProvider,
+        options: RunOptions,
+        *,
+        aliases: Aliases | None = None,
+        progress: Progress | None = None,
+    ) -> None:
+        self.store, self.layout, self.provider, self.options = store, layout, provider, options
+        self.aliases, self.say = aliases, progress or (lambda line: None)
+        self.facts = build_facts(layout.assembly, layout.config)
+        self.jobs: dict[int, _Job] = {}
+        self.pool = ThreadPoolExecutor(options.parallel) if options.parallel > 1 else None
+
+    @classmethod
+    def budget_for(cls, record: RunRecord, options: RunOptions) -> Budget:
+        """A budget that counts what the stored run already spent."""
+        totals = record.totals()
+        tokens = int(totals["input_tokens"] + totals["output_tokens"])
+        return Budget(options, int(totals["model_calls"]), tokens, totals["cost_usd"])
+
+    def run(self) -> RunRecord:
+        """Plan if needed, then validate every subtask in order; the stored record at the end."""
+        self.store.set("status", "running")
+        try:
+            plan = self.store.load().plan or self._decompose()
+            self._validate(plan)
+            self._finish("verified", "")
+        except (StopConditionError, ProviderError) as exc:
+            self._finish("stopped", str(exc))
+        finally:
+            if self.pool is not None:
+                self.pool.shutdown(wait=False, cancel_futures=True)
+        return self.store.load()
+
+    def _finish(self, status: str, reason: str) -> None:
+        self.store.set("status", status)
+        self.store.set("stop_reason", reason)
+        self.store.set("finished", now())
+
+    # --- the plan ----------------------------------------------------------------------------
+    def _decompose(self) -> list[Subtask]:
+        agent = TaskDecompositionAgent(self.provider, self.facts, demonstration(), self.aliases)
+        check = plan_check(self.layout.assembly, self.layout.config)
+        task = str(self.store.get("task"))
+        result = agent.decompose(task, check, self.options.max_plan_attempts)
+        history = {
+            g: [m.model_dump() for m in getattr(result.history, g)] for g in ("system", "context", "runtime")
+        }
+        if result.plan is None:
+            self.store.set("plan_attempts", result.attempts)
+            self.store.set("plan_history", history)
+            problems = "; ".join(result.problems[:3])
+            raise StopConditionError(f"no verified plan after {result.attempts} attempts: {problems}")
+        self.store.save_plan(result.plan, result.attempts, history)
+        (self.store.folder / "plan.json").write_text(plan_json(result.plan) + "\n", encoding="utf-8")
+        self.say(f"plan verified: {len(result.plan)} subtasks after {result.attempts} attempt(s)")
+        return result.plan
+
+    # --- the subtasks ------------------------------------------------------------------------
+    def _validate(self, plan: list[Subtask]) -> None:
+        record = self.store.load()
+        position = next((s.position for s in record.steps if s.status != "verified"), len(plan))
+        sim = Simulation(self.layout, self._state_before(record, position))
+        if record.initial_state is None:
+            self.store.set("initial_state", sim.snapshot().model_dump(mode="json"))
+        rollbacks = 0
+        while position < len(plan):
+            self._prefetch(plan, position)
+            feedback = self._settle(plan[position], position, sim)
+            if feedback is None:
+                position += 1
+                continue
+            culprit = culprit_of(self.store.load(), position, feedback, sim)
+            if culprit is None or rollbacks >= self.options.max_rollbacks:
+                self.store.fail(position)
+                step = plan[position]
+                raise StopConditionError(
+                    f"{step.id} ({step.behavior.value}) failed after {self.options.max_attempts} attempts: "
+                    f"{feedback.splitlines()[0]}"
+                )
+            rollbacks += 1
+            position = self._roll_back(plan, culprit, position, feedback, sim)
+
+    def _state_before(self, record: RunRecord, position: int) -> CellState | None:
+        if position > 0 and record.steps[position - 1].state_after is not None:
+            return CellState.model_validate(record.steps[position - 1].state_after)
+        return CellState.model_validate(record.initial_state) if record.initial_state else None
+
+    def _job(self, subtask: Subtask, position: int) -> _Job:
+        if position not in self.jobs:
+            agent = make_sga(self.provider, self.facts, subtask.behavior, self.aliases)
+            self.jobs[position] = _Job(agent)
+        return self.jobs[position]
+
+    def _prefetch(self, plan: list[Subtask], position: int) -> None:
+        """With a pool: every later pending subtask's first reply is requested now (bounded by the pool)."""
+        if self.pool is None:
+            return
+        for k in range(position, len(plan)):
+            job = self._job(plan[k], k)
+            if job.reply is None and job.reuse is None:
+                job.reply = self.pool.submit(_start, job, plan[k])
+
+    def _first(self, job: _Job, subtask: Subtask) -> tuple[Reply, float]:
+        if job.reuse is not None:
+            return Reply(text=f"```python\n{job.reuse}```\n", model="reused verified script"), 0.0
+        if job.reply is None:
+            job.reply = _timed(lambda: job.agent.start(subtask, job.note))
+        return job.reply.result() if isinstance(job.reply, Future) else job.reply
+
+    def _settle(self, subtask: Subtask, position: int, sim: Simulation) -> str | None:
+        """Judge replies for one subtask until one passes (None) or attempts run out (the feedback)."""
+        job = self._job(subtask, position)
+        judge = script_judge(subtask, sim, self.store.folder / "attempts")
+        done = len(self.store.load().steps[position].attempts)
+        reply, seconds = self._first(job, subtask)
+        for k in range(1, self.options.max_attempts + 1):
+            mark, start = len(sim.log), time.monotonic()
+            verdict = judge(reply.text, done + k)
+            judged = time.monotonic() - start
+            self._record(job, subtask, done + k, reply, verdict, seconds=seconds, judged=judged)
+            if verdict.passed and verdict.script is not None:
+                state = sim.snapshot().to_json()
+                self.store.verify(
+                    position, verdict.script, sim.log[mark:], state, replaced=job.reuse is not None
+                )
+                self.say(f"{subtask.id} {subtask.behavior.value}: verified (attempt {done + k})")
+                del self.jobs[position]
+                return None
+            self.say(f"{subtask.id} {subtask.behavior.value}: attempt {done + k} failed at {verdict.stage}")
+            if k == self.options.max_attempts:
+                return verdict.feedback
+            if job.manual:
+                raise StopConditionError(
+                    f"the script put in place for {subtask.id} fails: {verdict.feedback}"
+                )
+            reply, seconds = self._next(job, subtask, done + k, verdict)
+        return None  # pragma: no cover - the loop always returns
+
+    def _next(self, job: _Job, subtask: Subtask, attempt: int, verdict: Judgement) -> tuple[Reply, float]:
+        """The reply after a failed one: the SGA revises, or writes anew if a reused script failed."""
+        if job.reuse is None:
+            return _timed(lambda: job.agent.revise(attempt, verdict))
+        job.reuse = None
+        note = f"A script that worked before now fails:\n{verdict.feedback}"
+        return _timed(lambda: job.agent.start(subtask, note))
+
+    def _record(
+        self,
+        job: _Job,
+        subtask: Subtask,
+        attempt: int,
+        reply: Reply,
+        verdict: Judgement,
+        *,
+        seconds: float,
+        judged: float,
+    ) -> None:
+        self.store.add_attempt(
+            AttemptRecord(
+                step=subtask.id,
+                attempt=attempt,
+                stage=verdict.stage,
+                passed=verdict.passed,
+                feedback=verdict.feedback,
+                reply=reply.text,
+                script=verdict.script,
+                messages=list(job.agent.history.messages()) if job.reuse is None else [],
+                model=reply.model,
+                input_tokens=reply.usage.input_tokens,
+                output_tokens=reply.usage.output_tokens,
+                cached_tokens=reply.usage.cached_tokens,
+                cost_usd=reply.usage.cost_usd,
+                model_seconds=round(seconds, 4),
+                judge_seconds=round(judged, 4),
+                created=now(),
+            )
+        )
+
+    def replace(self, step: str, script: str) -> None:
+        """Put a hand-edited script in place of ``step``'s; it and every later step are validated again."""
+        record = self.store.load()
+        position = next((s.position for s in record.steps if s.subtask.id == step), None)
+        if position is None:
+            ids = ", ".join(s.subtask.id for s in record.steps)
+            raise InputError(f"no step {step!r} in this run", "--replace", f"steps: {ids}")
+        kept = {s.position: s.script for s in record.steps[position + 1 :] if s.script}
+        self.store.reset_from(position)
+        job = self._job(record.plan[position], position)
+        job.reuse, job.manual = script, True
+        for k, text in kept.items():
+            self._job(record.plan[k], k).reuse = text
+        self.say(f"{step}: the given script replaces the verified one; validating it and every later step")
+
+    def _roll_back(
+        self, plan: list[Subtask], culprit: int, position: int, feedback: str, sim: Simulation
+    ) -> int:
+        """Back to the state before ``culprit``, which is written again; later steps reuse their scripts."""
+        record = self.store.load()
+        kept = {s.position: s.script for s in record.steps[culprit + 1 : position] if s.script}
+        self.store.reset_from(culprit)
+        before = self._state_before(self.store.load(), culprit)
+        sim.restore(before if before is not None else Simulation(self.layout).snapshot())
+        for k in range(culprit, len(plan)):
+            self.jobs.pop(k, None)
+        self._job(plan[culprit], culprit).note = rollback_note(plan[culprit], plan[position], feedback)
+        for k, script in kept.items():
+            self._job(plan[k], k).reuse = script
+        failed, redo = plan[position].id, plan[culprit].id
+        self.say(f"rollback: {failed} failed because of {redo}; writing {redo} again")
+        return culprit
