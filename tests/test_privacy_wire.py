@@ -43,7 +43,9 @@ def _wire_model(pairs: list[tuple[str, str]]) -> str:
 def test_no_private_term_is_ever_sent(layout: Layout, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("OPENAI_API_KEY", "test-key")
     aliases = Aliases(SECRETS)
-    broken = '```python\ndef main(workcell):\n    raise RuntimeError("no Pin-A from Wheel-Co in the tray")\n```'
+    broken = (
+        '```python\ndef main(workcell):\n    raise RuntimeError("no Pin-A from Wheel-Co in the tray")\n```'
+    )
     with FakeLLM([_wire_model, broken] + [_wire_model] * 12) as server:
         provider = OpenAIProvider("gpt-4o", base_url=server.url, retries=0)
         result = decompose_task(layout, "Assemble the skateboard truck", provider, aliases=aliases)

@@ -229,7 +229,13 @@ def run(  # noqa: PLR0917
     "--replace", "replace", multiple=True, help="STEP=FILE: put a hand-edited script in place of STEP's."
 )
 @click.option("--llm", default=None, help="Use another provider from here on. " + LLM_HELP)
-def resume(run_: str, replace: tuple[str, ...], llm: str | None) -> None:
+@click.option(
+    "--max-calls", type=click.IntRange(1), default=None, help="New model-call limit for this resume."
+)
+@click.option("--max-attempts", type=click.IntRange(1, 50), default=None, help="New per-subtask limit.")
+def resume(
+    run_: str, replace: tuple[str, ...], llm: str | None, max_calls: int | None, max_attempts: int | None
+) -> None:
     """Continue RUN (a run folder or id) where it stopped or was killed; no verified subtask is redone."""
     from roboasm.pipeline.jobs import resume_run
 
@@ -239,7 +245,8 @@ def resume(run_: str, replace: tuple[str, ...], llm: str | None) -> None:
         if not sep or not step or not file:
             raise InputError(f"bad --replace {item!r}", "--replace", "STEP=FILE, e.g. s05=my_release.py")
         scripts[step] = Path(file)
-    outcome = resume_run(run_, replace=scripts, llm=llm, progress=_say)
+    limits = {k: v for k, v in (("max_calls", max_calls), ("max_attempts", max_attempts)) if v is not None}
+    outcome = resume_run(run_, replace=scripts, llm=llm, limits=limits, progress=_say)
     for line in outcome.lines():
         _say(line)
     sys.exit(0 if outcome.ok else 1)

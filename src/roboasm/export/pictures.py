@@ -78,6 +78,7 @@ def _states(record: RunRecord) -> dict[str, dict[str, Any]]:
 
 
 def _state(key: str, data: dict[str, Any]) -> CellState:
+    """The cell state ``data`` of picture ``key``; an invalid one is a :class:`PictureError`."""
     try:
         return CellState.model_validate(data)
     except ValidationError as exc:
@@ -85,6 +86,7 @@ def _state(key: str, data: dict[str, Any]) -> CellState:
 
 
 def _check_camera(model: Any, camera: str) -> None:
+    """``camera`` must be one of the model's cameras."""
     import mujoco
 
     names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_CAMERA, i) for i in range(model.ncam)]
@@ -113,6 +115,7 @@ def _renderer(model: Any, size: tuple[int, int]) -> Iterator[Any]:
     option.geomgroup[:] = _GEOM_GROUPS
 
     def draw(data: Any, camera: str) -> NDArray[np.uint8]:
+        """Render ``data`` from ``camera``."""
         mujoco.mj_camlight(model, data)  # mj_kinematics leaves camera poses stale
         renderer.update_scene(data, camera=camera, scene_option=option)
         return np.asarray(renderer.render(), dtype=np.uint8)

@@ -100,6 +100,7 @@ def report_view(
 
 
 def _header(record: RunRecord) -> dict[str, str]:
+    """The record's identifying fields, as text."""
     keys = ("run_id", "design", "task", "llm", "status", "stop_reason", "created", "finished")
     return {k: str(getattr(record, k)) for k in keys}
 
@@ -131,6 +132,7 @@ def _summary(record: RunRecord) -> list[tuple[str, str]]:
 
 
 def _price_note(record: RunRecord, attempts: list[AttemptRecord]) -> str:
+    """Where the cost comes from, naming the models the price table does not know."""
     if record.llm == "builtin":
         return " (the built-in planner costs nothing)"
     models = sorted({a.model for a in attempts if a.model})
@@ -155,19 +157,23 @@ def _wall(record: RunRecord) -> list[tuple[str, str]]:
 
 
 def _count(value: float) -> str:
+    """A count with thousands separators."""
     return f"{int(value):,}"
 
 
 def _usd(value: float) -> str:
+    """US dollars, four decimals."""
     return f"${value:.4f}"
 
 
 def _seconds(value: float) -> str:
+    """Seconds, two decimals."""
     return f"{value:.2f} s"
 
 
 # --- plan and steps ----------------------------------------------------------------------------
 def _status(step: StepRecord | None) -> str:
+    """A step's status (``pending`` if the run never got to it), marking scripts put in by hand."""
     if step is None:
         return "pending"
     return f"{step.status} (by hand)" if step.replaced else step.status
@@ -238,11 +244,12 @@ def _picture(key: str, folder: Path, pictures: dict[str, Path] | None, alt: str)
     return {
         "link": quote(relative),
         "uri": f"data:image/png;base64,{encoded}",
-        "alt": f"the cell after {key}",
+        "alt": alt,
     }
 
 
 def _pictures_note(pictures: dict[str, Path] | None, error: str) -> str:
+    """What the report says when it has no pictures (empty if it has them)."""
     if pictures is not None:
         return ""
     return "Pictures are missing" + (f": {error}" if error else " (they were not rendered).")
@@ -251,6 +258,7 @@ def _pictures_note(pictures: dict[str, Path] | None, error: str) -> str:
 # --- templates ---------------------------------------------------------------------------------
 @cache
 def _environment(html: bool) -> Any:
+    """The Jinja2 environment of the shipped templates: strict; autoescaped for HTML."""
     import jinja2
 
     env = jinja2.Environment(
@@ -268,6 +276,7 @@ def _environment(html: bool) -> Any:
 
 
 def _render(html: bool, name: str, view: dict[str, Any]) -> str:
+    """Render template ``name`` with ``view``."""
     return str(_environment(html).get_template(name).render(**view))
 
 

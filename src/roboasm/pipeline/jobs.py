@@ -12,7 +12,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from roboasm.errors import InputError
-from roboasm.pipeline.budget import MeteredProvider, RunOptions
+from roboasm.pipeline.budget import Budget, MeteredProvider, RunOptions
 from roboasm.pipeline.outputs import Outputs, write_outputs
 from roboasm.pipeline.records import RunRecord
 from roboasm.pipeline.run import Pipeline, Progress
@@ -111,15 +111,18 @@ def resume_run(
     *,
     replace: Mapping[str, Path] | None = None,
     llm: str | None = None,
+    limits: Mapping[str, object] | None = None,
     progress: Progress | None = None,
 ) -> RunOutcome:
-    """``roboasm resume``: continue a stopped or killed run; ``replace`` puts hand-edited scripts in place."""
+    """``roboasm resume``: continue a stopped or killed run; ``replace`` puts hand-edited scripts in place.
+
+    The run's stored options apply again (limits count this invocation only); ``limits`` overrides some.
+    """
     folder = run_folder(run)
     store = RunStore.open(folder)
     stored = store.load()
-    options = RunOptions.model_validate(
-        {k: v for k, v in stored.options.items() if k in RunOptions.model_fields}
-    )
+    kept = {k: v for k, v in stored.options.items() if k in RunOptions.model_fields}
+    options = RunOptions.model_validate(kept | dict(limits or {}))
     layout = load_layout(Path(stored.design))
     scripts = {step: _read(path) for step, path in (replace or {}).items()}
     return _go(store, layout, options, spec_text=llm or stored.llm, progress=progress, replace=scripts)
@@ -146,7 +149,7 @@ def _go(
     from roboasm.pipeline.agents import design_aliases
 
     spec, settings, _ = resolve_spec(spec_text, layout.folder)
-    budget = Pipeline.budget_for(store.load(), options)
+    budget = Budget(options)  # limits apply to each invocation: a resumed run gets them afresh
     provider = MeteredProvider(make_provider(spec, settings, record=record), budget)
     pipeline = Pipeline(
         store, layout, provider, options, aliases=design_aliases(layout.folder), progress=progress

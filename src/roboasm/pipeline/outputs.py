@@ -82,11 +82,12 @@ def _report(record: RunRecord, layout: Layout, folder: Path, pictures: bool) -> 
     from roboasm.export.report import write_report
 
     notes: list[str] = []
-    images = None
+    images, why = None, "" if pictures else "turned off (--no-pictures)"
     if pictures:
         try:
             images = render_steps(record, layout, folder / "pictures")
         except PictureError as exc:
+            why = str(exc)
             notes.append(f"no pictures: {exc}")
-    paths = write_report(record, folder, images)
+    paths = write_report(record, folder, images, pictures_error=why)
     return paths.html, notes

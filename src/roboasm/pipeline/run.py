@@ -24,7 +24,7 @@ from roboasm.agents.tda import TaskDecompositionAgent
 from roboasm.errors import InputError
 from roboasm.llm.base import ProviderError, Reply
 from roboasm.pipeline.agents import make_sga, plan_check, script_judge
-from roboasm.pipeline.budget import Budget, MeteredProvider, RunOptions, StopConditionError
+from roboasm.pipeline.budget import MeteredProvider, RunOptions, StopConditionError
 from roboasm.pipeline.context import build_facts
 from roboasm.pipeline.plan import demonstration
 from roboasm.pipeline.records import AttemptRecord, RunRecord
@@ -81,13 +81,6 @@ class Pipeline:
         self.facts = build_facts(layout.assembly, layout.config)
         self.jobs: dict[int, _Job] = {}
         self.pool = ThreadPoolExecutor(options.parallel) if options.parallel > 1 else None
-
-    @classmethod
-    def budget_for(cls, record: RunRecord, options: RunOptions) -> Budget:
-        """A budget that counts what the stored run already spent."""
-        totals = record.totals()
-        tokens = int(totals["input_tokens"] + totals["output_tokens"])
-        return Budget(options, int(totals["model_calls"]), tokens, totals["cost_usd"])
 
     def run(self) -> RunRecord:
         """Plan if needed, then validate every subtask in order; the stored record at the end."""

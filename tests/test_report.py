@@ -1,0 +1,212 @@
+"""The run report: Markdown and self-contained HTML of real runs, with a picture after each subtask.
+
+The runs are the pulley block's first subtasks, written by the built-in planner and verified on a
+live cell (see ``report_builder``): a verified run with one failed attempt, and a stopped run (one
+subtask failed, one pending) costed as if a priced model had written it.
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pytest
+
+from roboasm.export.pictures import INITIAL, PictureError, render_steps
+from roboasm.export.report import BUILTIN_SENTENCE, ReportPaths, write_report
+from roboasm.pipeline.records import RunRecord
+from roboasm.planner import NOTICE
+
+from .report_builder import STOP_REASON, Built, build_steps, priced, stopped_run, verified_run
+
+COUNT = 12
+"""Subtasks verified: through the second tool change (a failed attempt at s02)."""
+SIZE = (320, 240)
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def built() -> Built:
+    return build_steps(COUNT)
+
+
+@pytest.fixture(scope="module")
+def verified(built: Built) -> RunRecord:
+    return verified_run(built)
+
+
+@pytest.fixture(scope="module")
+def stopped(built: Built) -> RunRecord:
+    return priced(stopped_run(built), "gpt-4o")
+
+
+@pytest.fixture(scope="module")
+def verified_report(
+    built: Built, verified: RunRecord, tmp_path_factory: pytest.TempPathFactory
+) -> ReportPaths:
+    folder = tmp_path_factory.mktemp("verified")
+    pictures = render_steps(verified, built.layout, folder / "pictures", size=SIZE)
+    return write_report(verified, folder, pictures)
+
+
+@pytest.fixture(scope="module")
+def stopped_report(stopped: RunRecord, tmp_path_factory: pytest.TempPathFactory) -> ReportPaths:
+    return write_report(stopped, tmp_path_factory.mktemp("stopped"), None, pictures_error="no EGL here")
+
+
+def _decode_png(data: bytes) -> tuple[int, int, bytes]:
+    """Width, height and the raw scanlines of an 8-bit RGB PNG (what ``write_png`` writes)."""
+    assert data.startswith(PNG)
+    at, idat, size = 8, b"", (0, 0)
+    while at < len(data):
+        (length,) = struct.unpack(">I", data[at : at + 4])
+        tag, body = data[at + 4 : at + 8], data[at + 8 : at + 8 + length]
+        assert struct.unpack(">I", data[at + 8 + length : at + 12 + length])[0] == zlib.crc32(tag + body)
+        if tag == b"IHDR":
+            size = struct.unpack(">II", body[:8])
+        idat += body if tag == b"IDAT" else b""
+        at += 12 + length
+    raw = zlib.decompress(idat)
+    assert len(raw) == size[1] * (1 + 3 * size[0])
+    return size[0], size[1], raw
+
+
+class _Tags(HTMLParser):
+    """Checks that every non-void element is closed in order; collects the tags seen."""
+
+    VOID = frozenset({"meta", "img", "br", "hr", "link", "input"})
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.stack: list[str] = []
+        self.seen: list[tuple[str, dict[str, str | None]]] = []
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        self.seen.append((tag, dict(attrs)))
+        if tag not in self.VOID:
+            self.stack.append(tag)
+
+    def handle_endtag(self, tag: str) -> None:
+        assert self.stack and self.stack[-1] == tag, f"</{tag}> closes {self.stack[-1:]}"
+        self.stack.pop()
+
+
+def test_the_markdown_of_a_verified_run(verified: RunRecord, verified_report: ReportPaths) -> None:
+    text = verified_report.markdown.read_text(encoding="utf-8")
+    assert text.startswith("# Run report: pulley_block")
+    assert NOTICE in text and BUILTIN_SENTENCE in text
+    assert f"| Subtasks verified | {COUNT} / {COUNT} |" in text
+    totals = verified.totals()
+    assert f"| Model calls | {int(totals['model_calls'])} |" in text
+    assert f"| Script attempts | {COUNT + 1} (1 failed) |" in text
+    for step in verified.steps:
+        assert f"### {step.subtask.id} {step.subtask.behavior.value}: verified" in text
+        assert f"| {step.subtask.id} | {step.subtask.behavior.value} |" in text
+        assert f"![the cell after {step.subtask.id}](pictures/{step.subtask.id}.png)" in text
+        assert step.script is not None and step.script.splitlines()[0] in text
+    assert "![the cell before the first subtask](pictures/initial.png)" in text
+    assert "Pictures are missing" not in text
+    folder = verified_report.markdown.parent
+    assert (folder / "pictures" / "s01.png").is_file()
+
+
+def test_the_markdown_of_a_stopped_run(stopped: RunRecord, stopped_report: ReportPaths) -> None:
+    text = stopped_report.markdown.read_text(encoding="utf-8")
+    failed, pending = stopped.steps[-2].subtask, stopped.steps[-1].subtask
+    assert stopped.stop_reason == STOP_REASON.format(id=failed.id[1:]) and stopped.stop_reason in text
+    assert "| Status | **stopped** |" in text
+    assert f"| {failed.id} | {failed.behavior.value} |" in text and f"### {failed.id} " in text
+    assert f"{failed.id} {failed.behavior.value}: failed" in text
+    assert f"{pending.id} {pending.behavior.value}: pending" in text and "Not attempted." in text
+    assert NOTICE not in text.split("## Plan")[0], "a priced model: no built-in notice in the header"
+    totals = stopped.totals()
+    assert totals["input_tokens"] > 0 and totals["cost_usd"] > 0
+    assert f"| Input tokens | {int(totals['input_tokens']):,} |" in text
+    assert f"| Output tokens | {int(totals['output_tokens']):,} |" in text
+    assert f"| Estimated cost | ${totals['cost_usd']:.4f} (from list prices) |" in text
+    assert f"| Subtasks verified | {COUNT} / {COUNT + 2} |" in text
+    assert "| Wall time (created to finished) | 30.00 s |" in text
+    assert "> Pictures are missing: no EGL here" in text
+    assert "![" not in text
+
+
+def test_the_html_is_self_contained_escaped_and_well_formed(
+    verified: RunRecord, verified_report: ReportPaths
+) -> None:
+    page = verified_report.html.read_text(encoding="utf-8")
+    assert page.startswith("<!DOCTYPE html>") and "<style>" in page
+    assert 'src="http' not in page and 'href="http' not in page and "<script" not in page.lower()
+    assert "<link" not in page and "url(" not in page
+    parser = _Tags()
+    parser.feed(page)
+    parser.close()
+    assert parser.stack == []
+    images = [attrs["src"] or "" for tag, attrs in parser.seen if tag == "img"]
+    assert len(images) == len(verified.verified()) + 1
+    assert all(src.startswith("data:image/png;base64,") for src in images)
+    for step in verified.verified():
+        assert f'alt="the cell after {step.subtask.id}"' in page
+    assert "no_such_command(1 &lt; 2, &#39;&lt;b&gt;&#39;)" in page
+    assert "1 < 2" not in page and "<b>" not in page
+    assert page.count("<details>") >= len(verified.verified())
+    assert NOTICE in page
+
+
+def test_the_html_of_a_stopped_run(stopped: RunRecord, stopped_report: ReportPaths) -> None:
+    page = stopped_report.html.read_text(encoding="utf-8")
+    assert stopped.stop_reason in page and "Pictures are missing: no EGL here" in page
+    assert "<img" not in page and 'class="status-failed">failed' in page
+    assert f"{int(stopped.totals()['input_tokens']):,}" in page
+    assert "No picture of the cell after s01." in page
+
+
+def test_pictures_decode_and_differ_between_states(built: Built, verified_report: ReportPaths) -> None:
+    folder = verified_report.markdown.parent / "pictures"
+    names = sorted(p.name for p in folder.iterdir())
+    assert names == sorted([f"{INITIAL}.png"] + [f"{s.subtask.id}.png" for s in built.steps])
+    decoded = {p.stem: _decode_png(p.read_bytes()) for p in folder.iterdir()}
+    assert all(w == SIZE[0] and h == SIZE[1] for w, h, _ in decoded.values())
+    assert decoded[INITIAL][2] != decoded["s01"][2], "the tool change shows"
+    assert decoded["s01"][2] != decoded["s02"][2], "the pick shows"
+
+
+def test_rendering_is_optional(
+    built: Built, verified: RunRecord, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    import mujoco
+
+    def no_gl(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("EGL: no display")
+
+    monkeypatch.setattr(mujoco, "Renderer", no_gl)
+    with pytest.raises(PictureError, match="headless GL") as caught:
+        render_steps(verified, built.layout, tmp_path / "pictures")
+    paths = write_report(verified, tmp_path, None, pictures_error=str(caught.value))
+    assert "Pictures are missing: cannot render offscreen" in paths.markdown.read_text(encoding="utf-8")
+    assert "<img" not in paths.html.read_text(encoding="utf-8")
+
+
+def test_bad_cameras_and_states_are_picture_errors(built: Built, verified: RunRecord, tmp_path: Path) -> None:
+    with pytest.raises(PictureError, match=r"unknown camera 'nowhere'.*overview"):
+        render_steps(verified, built.layout, tmp_path, camera="nowhere")
+    broken = verified.model_copy(update={"initial_state": {"joints": "none"}})
+    with pytest.raises(PictureError, match="initial: the recorded cell state is not valid"):
+        render_steps(broken, built.layout, tmp_path)
+    nothing = verified.model_copy(update={"initial_state": None, "steps": []})
+    assert render_steps(nothing, built.layout, tmp_path) == {}
+
+
+def test_scripts_with_fences_and_pipes_stay_in_their_blocks(verified: RunRecord, tmp_path: Path) -> None:
+    step = verified.steps[0]
+    script = 'TEXT = """\n```\n"""  # a | b\n'
+    odd = verified.model_copy(
+        update={
+            "steps": [step.model_copy(update={"script": script})],
+            "plan": [step.subtask.model_copy(update={"description": "a | b <c>"})],
+        }
+    )
+    text = write_report(odd, tmp_path).markdown.read_text(encoding="utf-8")
+    assert f"````python\n{script}````" in text
+    assert "a \\| b &lt;c&gt;" in text
