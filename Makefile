@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 
 ## Install everything and run the main job on the bundled example (no API key needed).
 demo: $(STAMP)
-	$(BIN)/roboasm demo examples/skateboard_truck
+	$(BIN)/roboasm run examples/skateboard_truck --task "Assemble the skateboard truck"
 
 ## Install everything and run the whole test suite: lint, format, types, tests.
 test: $(STAMP) lint types unit

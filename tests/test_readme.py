@@ -24,7 +24,10 @@ def _blocks(lang: str) -> list[str]:
     return re.findall(rf"```{lang}\n(.*?)```", README, flags=re.S)
 
 
-COMMANDS = [line.split("#")[0].strip() for b in _blocks("sh") for line in b.splitlines()]
+SESSION = "# one session"
+"""A ``sh`` block starting with this line runs as one script, in order, in one folder."""
+SESSIONS = [b for b in _blocks("sh") if b.startswith(SESSION)]
+COMMANDS = [line.split("#")[0].strip() for b in _blocks("sh") if b not in SESSIONS for line in b.splitlines()]
 COMMANDS = [c for c in COMMANDS if c.startswith(".venv/bin/roboasm")]
 
 
@@ -44,6 +47,18 @@ def test_readme_command_runs(tmp_path: Path, command: str) -> None:
     shell = command.replace(".venv/bin/roboasm", roboasm, 1)
     proc = subprocess.run(shell, shell=True, cwd=tmp_path, capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("session", SESSIONS)
+def test_readme_session_runs(tmp_path: Path, session: str) -> None:
+    for name in ("examples", "tests"):
+        (tmp_path / name).symlink_to(ROOT / name)
+    roboasm = f"{shlex.quote(sys.executable)} -m roboasm.cli"
+    script = "set -e\n" + session.replace(".venv/bin/roboasm", roboasm)
+    proc = subprocess.run(["bash", "-c", script], cwd=tmp_path, capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stderr[-3000:]
     assert "Traceback" not in proc.stderr
 
 

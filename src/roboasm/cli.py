@@ -287,6 +287,18 @@ def replay_command(run_: str) -> None:
     sys.exit(0 if outcome.ok else 1)
 
 
+@cli.command("export")
+@click.argument("run_", metavar="RUN")
+@click.option("--format", "fmt", type=click.Choice(["urscript"]), default="urscript", show_default=True)
+@click.option("--out", type=click.Path(path_type=Path), default=None, help="Default: RUN/urscript.")
+def export_command(run_: str, fmt: str, out: Path | None) -> None:
+    """Export RUN's verified program for the real cell: one URScript program per UR-10e."""
+    from roboasm.pipeline.jobs import export_run
+
+    for line in export_run(run_, fmt, out):
+        click.echo(line)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the CLI; user errors become one line on stderr and exit code 2."""
     try:

@@ -64,15 +64,18 @@ def write_report(
     pictures: dict[str, Path] | None = None,
     *,
     pictures_error: str = "",
+    extra: list[tuple[str, str]] | None = None,
 ) -> ReportPaths:
     """Write ``report.md`` and ``report.html`` of ``record`` into ``folder``.
 
     ``pictures`` maps a step id (and ``initial``) to its PNG, as
     :func:`roboasm.export.pictures.render_steps` returns it; None means there are none, and the
     report says so (with ``pictures_error``, e.g. the :class:`PictureError` message, if given).
+    ``extra`` rows join the summary (e.g. the estimated cycle time per robot).
     """
     folder.mkdir(parents=True, exist_ok=True)
     view = report_view(record, folder, pictures, pictures_error)
+    view["summary"] = [*view["summary"], *(extra or [])]
     paths = ReportPaths(folder / MARKDOWN_NAME, folder / HTML_NAME)
     paths.markdown.write_text(_render(False, "report.md.j2", view), encoding="utf-8")
     paths.html.write_text(_render(True, "report.html.j2", view), encoding="utf-8")

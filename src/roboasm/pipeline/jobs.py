@@ -23,6 +23,7 @@ from roboasm.workcell.layout import Layout, load_layout
 __all__ = [
     "ReplayOutcome",
     "RunOutcome",
+    "export_run",
     "list_runs",
     "replay_run",
     "report_run",
@@ -239,3 +240,23 @@ def report_run(run: str | Path, *, pictures: bool = True) -> Outputs:
     record = store.load()
     store.close()
     return write_outputs(record, load_layout(Path(record.design)), folder, pictures=pictures)
+
+
+def export_run(run: str | Path, fmt: str, out: Path | None = None) -> list[str]:
+    """``roboasm export``: the verified run as programs for the real cell (``urscript``)."""
+    from roboasm.export.urscript import export_urscript
+
+    if fmt != "urscript":
+        raise InputError(f"unknown export format {fmt!r}", "--format", "valid formats: urscript")
+    folder = run_folder(run)
+    store = RunStore.open(folder)
+    record = store.load()
+    store.close()
+    if record.status != "verified":
+        raise InputError(f"run {record.run_id} is {record.status}", str(folder), "export a verified run")
+    export = export_urscript(record, load_layout(Path(record.design)))
+    paths = export.write(out or folder / "urscript")
+    cycle = [
+        f"estimated cycle time {robot}: {seconds:.1f} s" for robot, seconds in export.cycle_seconds.items()
+    ]
+    return [*(str(p) for p in paths), *cycle]

@@ -89,5 +89,18 @@ def _report(record: RunRecord, layout: Layout, folder: Path, pictures: bool) -> 
         except PictureError as exc:
             why = str(exc)
             notes.append(f"no pictures: {exc}")
-    paths = write_report(record, folder, images, pictures_error=why)
+    paths = write_report(record, folder, images, pictures_error=why, extra=_cycle_times(record, layout))
     return paths.html, notes
+
+
+def _cycle_times(record: RunRecord, layout: Layout) -> list[tuple[str, str]]:
+    """The estimated cycle time per robot of the URScript export (verified runs only)."""
+    if record.status != "verified":
+        return []
+    from roboasm.export.urscript import export_urscript
+
+    export = export_urscript(record, layout)
+    return [
+        (f"Estimated cycle time, {r}", f"{s:.1f} s (URScript export)")
+        for r, s in export.cycle_seconds.items()
+    ]
