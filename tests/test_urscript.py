@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import itertools
 import math
 import random
 import re
@@ -227,7 +228,7 @@ def test_handshakes_balance_between_the_programs(programs: dict[str, Program]) -
         assert [s.step for s in giver.of("handoff")] == [s.step for s in taker.of("accept_handoff")]
     for program in (left, right):
         kinds = [s.kind for s in program.statements if s.kind in ("handoff", "accept_handoff")]
-        assert all(a != b for a, b in zip(kinds, kinds[1:], strict=False))  # they alternate
+        assert all(a != b for a, b in itertools.pairwise(kinds))  # they alternate
     assert left.of("handoff") and right.of("handoff")
 
 

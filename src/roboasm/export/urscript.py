@@ -238,11 +238,13 @@ def rotation_vector(m: Mat) -> tuple[float, float, float]:
 
 
 def _num(v: float) -> str:
+    """A number with :data:`_DECIMALS` digits, never ``-0.0...``."""
     text = f"{v:.{_DECIMALS}f}"
     return f"{0.0:.{_DECIMALS}f}" if float(text) == 0.0 else text
 
 
 def _nums(values: Any) -> str:
+    """Numbers separated by commas."""
     return ", ".join(_num(float(v)) for v in values)
 
 
@@ -252,12 +254,14 @@ def _p(m: Mat) -> str:
 
 
 def _tz(z: float) -> Mat:
+    """A translation of ``z`` along z."""
     m = np.eye(4)
     m[2, 3] = z
     return m
 
 
 def _one_line(text: str) -> str:
+    """``text`` with every run of whitespace (newlines too) as one space."""
     return " ".join(text.split())
 
 
@@ -359,8 +363,10 @@ class _Writer:
 
     def entry(self, entry: LogEntry, step: StepRecord) -> None:
         """Write one command of the motion log."""
-        if entry.robot is not None:
-            self.turn(entry.robot, step.subtask.id)
+        s = step.subtask
+        if entry.robot is not None and entry.result == "ok" and entry.robot != self.holder:
+            self.turn(entry.robot, s.id)
+            self.arms[entry.robot].comment(f"{s.id} {s.behavior.value} (continued): {s.description}")
         assert self.holder is not None
         arm = self.arms[self.holder]
         arm.comment(f"log {entry.index}: {entry.command}")
@@ -468,7 +474,7 @@ class _Writer:
     def payload(self, arm: _Arm) -> None:
         """``set_payload``: tool mass (centre halfway to the TCP) plus the held part's (at the TCP)."""
         if arm.tool is None:
-            arm.code(f"set_payload(0.0, [{_nums([0.0, 0.0, 0.0])}])")
+            arm.code(f"set_payload({0.0:.4f}, [{_nums([0.0, 0.0, 0.0])}])")
             return
         tcp = arm.flange_to_tcp[:3, 3]
         tool_mass = self.o.tool_mass(arm.tool)
@@ -571,28 +577,34 @@ def _arg(entry: LogEntry, key: str) -> Any:
 
 
 def _joint(w: _Writer, arm: _Arm, entry: LogEntry, step: StepRecord) -> None:
+    """A joint-space command: ``movej`` to its last waypoint."""
     w.movej(arm, _path(entry, step)[-1])
 
 
 def _linear(w: _Writer, arm: _Arm, entry: LogEntry, step: StepRecord) -> None:
+    """``move_linear``: ``movel`` at the linear speed."""
     w.movel(arm, _path(entry, step)[-1], w.o.linear_speed, w.hint(entry, step, None))
 
 
 def _insert(w: _Writer, arm: _Arm, entry: LogEntry, step: StepRecord) -> None:
+    """``insert``: ``movel`` along the joint axis at the contact speed, relative to the vise."""
     w.movel(arm, _path(entry, step)[-1], w.o.contact_speed, w.hint(entry, step, "vise"))
 
 
 def _fasten(w: _Writer, arm: _Arm, entry: LogEntry, step: StepRecord) -> None:
+    """``fasten``: the ratchet runs while the nut goes down the thread (a ``movel``)."""
     w.call(arm, "fasten_start", part=arm.part or "")
     _insert(w, arm, entry, step)
     w.call(arm, "fasten_stop", part=arm.part or "")
 
 
 def _pick_tool(w: _Writer, arm: _Arm, entry: LogEntry, step: StepRecord) -> None:
+    """``pick_tool``: approach, slide in, lock, slide out with the new TCP."""
     w.tool_change(arm, entry, step, str(_arg(entry, "tool")), mount=True)
 
 
 def _return_tool(w: _Writer, arm: _Arm, entry: LogEntry, step: StepRecord) -> None:
+    """``return_tool``: approach, slide in, unlock, slide out with the bare flange."""
     if arm.tool is None:
         where = f"{step.subtask.id} log entry {entry.index}"
         raise ExportError(f"{arm.name} returns a tool it never mounted", where, "is the run complete?")
@@ -600,14 +612,16 @@ def _return_tool(w: _Writer, arm: _Arm, entry: LogEntry, step: StepRecord) -> No
 
 
 def _fingers(w: _Writer, arm: _Arm, entry: LogEntry, step: StepRecord) -> None:
+    """``open`` (to a width, fully by default) or ``close`` an empty gripper."""
     del step
-    width = _arg(entry, "width")
+    width = _arg(entry, "width") if entry.command == "open" else 0.0
     if not isinstance(width, int | float):
         width = w.layout.config.gripper(arm.tool).stroke if arm.tool else 0.0
     w.call(arm, entry.command, width=_num(float(width)), width_mm=f"{float(width) * 1e3:.1f}")
 
 
 def _grasp(w: _Writer, arm: _Arm, entry: LogEntry, step: StepRecord) -> None:
+    """``grasp``: close on the part, then the payload with the part."""
     del step
     part = str(_arg(entry, "part"))
     w.call(arm, "grasp", part=part)
@@ -616,6 +630,7 @@ def _grasp(w: _Writer, arm: _Arm, entry: LogEntry, step: StepRecord) -> None:
 
 
 def _release(w: _Writer, arm: _Arm, entry: LogEntry, step: StepRecord) -> None:
+    """``release``: open, then the payload of the tool alone."""
     del entry, step
     w.call(arm, "release", part=arm.part or "")
     arm.part = None
@@ -623,11 +638,13 @@ def _release(w: _Writer, arm: _Arm, entry: LogEntry, step: StepRecord) -> None:
 
 
 def _vise(w: _Writer, arm: _Arm, entry: LogEntry, step: StepRecord) -> None:
+    """``vise.clamp`` / ``vise.release``, signalled by the robot holding the turn."""
     del step
     w.call(arm, "clamp" if entry.command == "vise.clamp" else "unclamp")
 
 
 def _detect(w: _Writer, arm: _Arm, entry: LogEntry, step: StepRecord) -> None:
+    """``detect``: a comment (vision is not on the controller), or the configured call."""
     del step
     part, camera = str(_arg(entry, "part")), str(_arg(entry, "camera"))
     arm.comment(f"{camera} detects {part}: the motions use the poses the verified run saw")
