@@ -188,7 +188,8 @@ class Pipeline:
                 self.store.verify(
                     position, verdict.script, sim.log[mark:], state, replaced=job.reuse is not None
                 )
-                self.say(f"{subtask.id} {subtask.behavior.value}: verified (attempt {done + k})")
+                spent = f"{self.provider.budget.calls} calls, {self.provider.budget.tokens} tokens so far"
+                self.say(f"{subtask.id} {subtask.behavior.value}: verified (attempt {done + k}; {spent})")
                 del self.jobs[position]
                 return None
             self.say(f"{subtask.id} {subtask.behavior.value}: attempt {done + k} failed at {verdict.stage}")
