@@ -1,0 +1,43 @@
+"""Guessing what a part is from its CAD name (for descriptions.yaml written by roboasm init)."""
+
+from __future__ import annotations
+
+import pytest
+
+from roboasm.design.guess import guess_entry, words
+
+
+@pytest.mark.parametrize(
+    ("name", "description", "klass", "material"),
+    [
+        ("Kingpin-Bolt-91257A662-Zinc-Plated-Hex-Head-Screw", "hex head screw", "screw", "steel"),
+        ("Hex-Head-Screw-ISO4017-M6x16", "hex head screw", "screw", "steel"),
+        (
+            "Kingpin-Nut-93298A135-Medium-Strength-Steel-Nylon-Insert-Flange-Locknut",
+            "lock nut",
+            "nut",
+            "steel",
+        ),
+        ("Shaft-Support-Block-SSB-12-Cast-Aluminium", "block", "block", "cast aluminium"),
+        ("Base-Plate-120x80x10", "plate", "plate", "aluminium"),
+        ("Dowel-Pin-ISO8734-6x20", "dowel pin", "pin", "steel"),
+        ("Split-Lock-Washer-DIN127-M12", "lock washer", "washer", "steel"),
+        ("V-Belt-Pulley-60mm-Brass", "pulley", "pulley", "brass"),
+        ("HexNut", "hex nut", "nut", "steel"),
+        ("QX-4471", "qx", "part", "steel"),
+    ],
+)
+def test_the_head_noun_decides(name: str, description: str, klass: str, material: str) -> None:
+    entry = guess_entry(name)
+    assert (entry.description, entry.part_class, entry.material, entry.guess) == (
+        description,
+        klass,
+        material,
+        True,
+    )
+
+
+def test_words_split_at_separators_and_case() -> None:
+    assert words("Hex-Head_Screw M6x16") == ["hex", "head", "screw", "m", "x"]
+    assert words("AngleBracket") == ["angle", "bracket"]
+    assert "pla" not in words("Zinc-Plated")  # materials match whole words only
