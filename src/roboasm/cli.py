@@ -168,6 +168,23 @@ def _say(line: str) -> None:
 
 
 @cli.command()
+@click.argument("cad", type=click.Path(path_type=Path))
+@click.option(
+    "--out", type=click.Path(path_type=Path), default=None, help="Design folder (default: ./<name>)."
+)
+@click.option(
+    "--workcell", type=click.Path(path_type=Path), default=None, help="Start from your workcell.toml."
+)
+def init(cad: Path, out: Path | None, workcell: Path | None) -> None:
+    """Make a design folder for CAD (a STEP assembly or a Fusion 360 Gallery JSON), ready for roboasm run."""
+    from roboasm.pipeline.init import init_design
+
+    report = init_design(cad, out, workcell)
+    for line in report.lines():
+        _say(line)
+
+
+@cli.command()
 @click.argument("design", type=click.Path(path_type=Path))
 @click.option("--task", required=True, help='The task in plain words, e.g. "Assemble the skateboard truck".')
 @click.option("--llm", default=None, help=LLM_HELP)

@@ -30,6 +30,7 @@ RULES: tuple[tuple[tuple[str, ...], str, str], ...] = (
     (("washer",), "washer", "washer"),
     (("kingpin",), "bolt", "kingpin bolt"),
     (("bolt",), "bolt", "bolt"),
+    (("dowel", "pin"), "pin", "dowel pin"),
     (("dowel",), "pin", "dowel pin"),
     (("pin",), "pin", "pin"),
     (("axle",), "axle", "axle"),
