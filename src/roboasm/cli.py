@@ -316,6 +316,24 @@ def export_command(run_: str, fmt: str, out: Path | None) -> None:
         click.echo(line)
 
 
+@cli.command()
+@click.argument("name", type=click.Choice(["gripper-selection", "debugging", "assembly"]))
+@click.option(
+    "--design", type=click.Path(path_type=Path), default=Path("examples/skateboard_truck"), show_default=True
+)
+@click.option("--llm", default=None, help=LLM_HELP)
+@click.option(
+    "--trials", type=click.IntRange(1, 1000), default=5, show_default=True, help="Gripper selection."
+)
+@click.option("--out", type=click.Path(path_type=Path), default=None, help="Default: runs/experiments/NAME.")
+def experiment(name: str, design: Path, llm: str | None, trials: int, out: Path | None) -> None:
+    """Run one of the paper's experiments (its table is printed and saved as CSV, JSON and Markdown)."""
+    from roboasm.experiments.jobs import run_experiment
+
+    for line in run_experiment(name, design, llm, out or Path("runs/experiments") / name, trials=trials):
+        click.echo(line)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the CLI; user errors become one line on stderr and exit code 2."""
     try:

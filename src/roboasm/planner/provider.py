@@ -14,6 +14,7 @@ from typing import Any
 from roboasm.facts import CellFacts, facts_from_text
 from roboasm.llm.base import Message, ProviderError, Reply, Usage
 from roboasm.planner.decompose import decompose
+from roboasm.planner.questions import answer_question
 from roboasm.planner.scripts import script_for
 
 __all__ = ["NOTICE", "BuiltinPlanner"]
@@ -34,6 +35,8 @@ class BuiltinPlanner:
 
     def complete(self, messages: list[Message]) -> Reply:
         """A plan (for the TDA) or a script (for an SGA) for ``messages``."""
+        if (answer := answer_question(messages)) is not None:  # an experiment's question
+            return Reply(text=answer, model=NOTICE, usage=Usage())
         facts = facts_from_text("\n".join(m.content for m in messages if m.role != "assistant"))
         if facts is None:
             raise ProviderError(

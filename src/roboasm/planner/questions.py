@@ -1,0 +1,106 @@
+"""The built-in planner's answers to the experiments' questions: gripper selection and random positions.
+
+Recognised by the JSON blocks of :mod:`roboasm.experiments.blocks`; anything else is None, for the
+planner's usual plan and script answers. Everything comes from the block, by rules:
+
+* gripper: the first gripper (not yet said to be wrong) that holds the part's class, which is
+  given (GLD) or guessed from the CAD name by :func:`roboasm.design.guess.guess_entry` (DLD);
+  else one for general parts; else the one whose name and description share most words with the
+  part's; else the first one left;
+* random positions: positions drawn in a box around the starting TCP position, with a safe
+  half-side that keeps clear of the table and is halved after every failed run.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+from roboasm.design.guess import guess_entry, words
+from roboasm.experiments.blocks import GRIPPER_HEADING, POSITIONS_HEADING, find_block, parse_choice
+from roboasm.llm.base import Message
+
+__all__ = ["GENERIC_CLASS", "MIN_HEIGHT", "SAFE_RADIUS", "answer_question", "choose_gripper"]
+
+GENERIC_CLASS = "part"
+"""The class a gripper for general parts lists."""
+SAFE_RADIUS = 0.1
+"""Half-side (m) of the box random positions are drawn from, before any failure."""
+MIN_HEIGHT = 0.15
+"""The lowest the TCP may be sent above the table top (m)."""
+
+
+def answer_question(messages: list[Message]) -> str | None:
+    """The reply to an experiment's question in ``messages``, or None if they hold none."""
+    found = _question(messages, GRIPPER_HEADING)
+    if found is not None:
+        return _gripper_reply(*found)
+    found = _question(messages, POSITIONS_HEADING)
+    if found is not None:
+        return _positions_reply(*found)
+    return None
+
+
+def _question(messages: list[Message], heading: str) -> tuple[dict[str, Any], list[Message]] | None:
+    """The block under ``heading`` in a user message, and the messages after that one."""
+    for k, message in enumerate(messages):
+        if message.role == "user" and (data := find_block(heading, message.content)) is not None:
+            return data, messages[k + 1 :]
+    return None
+
+
+def _notice() -> str:
+    from roboasm.planner.provider import NOTICE  # imported late: provider imports this module
+
+    return NOTICE
+
+
+def choose_gripper(part: dict[str, Any], tools: list[dict[str, Any]], rejected: set[str]) -> str:
+    """The gripper for ``part`` (``class`` given, or guessed from ``name``), avoiding ``rejected``."""
+    left = [t for t in tools if t["name"] not in rejected] or tools
+    klass = part.get("class") or guess_entry(str(part.get("name", ""))).part_class
+    for able in (_holding(left, str(klass)), _holding(left, GENERIC_CLASS), _by_words(left, part)):
+        if able:
+            return str(able[0]["name"])
+    return str(left[0]["name"])
+
+
+def _holding(tools: list[dict[str, Any]], klass: str) -> list[dict[str, Any]]:
+    return [t for t in tools if klass in t.get("holds", [])]
+
+
+def _by_words(tools: list[dict[str, Any]], part: dict[str, Any]) -> list[dict[str, Any]]:
+    """Tools sharing words with the part's name or description, most shared first."""
+    mine = {w for w in words(str(part.get("name") or part.get("description") or "")) if len(w) > 2}
+
+    def shared(tool: dict[str, Any]) -> int:
+        text = " ".join(str(tool.get(k, "")) for k in ("name", "title", "description"))
+        return len(mine & set(words(text)))
+
+    return sorted((t for t in tools if shared(t) > 0), key=shared, reverse=True)
+
+
+def _gripper_reply(data: dict[str, Any], later: list[Message]) -> str:
+    rejected = {c for m in later if m.role == "assistant" and (c := parse_choice(m.content))}
+    name = choose_gripper(dict(data.get("part", {})), list(data.get("tools", [])), rejected)
+    return f"Gripper chosen by the {_notice()}.\n```json\n{json.dumps({'gripper': name})}\n```\n"
+
+
+def _positions_reply(data: dict[str, Any], later: list[Message]) -> str:
+    """A script drawing the positions in a box that shrinks by half after every failed run."""
+    from roboasm.experiments.templates import render
+
+    failures = sum(m.role == "user" for m in later)
+    centre = tuple(float(v) for v in data["centre"])
+    radius = SAFE_RADIUS / 2**failures
+    radius = round(min(radius, max(centre[2] - MIN_HEIGHT, radius / 10)), 6)
+    source = render(
+        "builtin_positions.py.j2",
+        robot=str(data["robot"]),
+        positions=int(data["positions"]),
+        seed=int(data["seed"]),
+        centre=centre,
+        orientation=tuple(float(v) for v in data["orientation"]),
+        radius=radius,
+    )
+    return f"Script by the {_notice()}.\n```python\n{source}```\n"

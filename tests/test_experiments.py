@@ -1,0 +1,301 @@
+"""The paper's three experiments, offline: with the built-in planner, and with scripted models on the wire.
+
+The scripted models answer through the real OpenAI SDK against the fake server; each is a callable
+that sees exactly the (role, text) pairs that were sent.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TypeVar
+
+import openai  # noqa: F401  (its import is paid at collection, not inside a test)
+import pytest
+
+from roboasm.api.types import LogEntry
+from roboasm.errors import InputError
+from roboasm.experiments.assembly import PAPER_STEPS, run_assembly_experiment
+from roboasm.experiments.blocks import GRIPPER_HEADING, POSITIONS_HEADING, block, find_block, parse_choice
+from roboasm.experiments.debugging import PositionsJudge, flawed_example, run_debugging
+from roboasm.experiments.gripper_selection import (
+    correct_grippers,
+    gripper_question,
+    run_gripper_selection,
+)
+from roboasm.experiments.templates import render
+from roboasm.facts import CellFacts
+from roboasm.llm.base import Message, Provider, ProviderError, Reply, Usage
+from roboasm.llm.openai_provider import OpenAIProvider
+from roboasm.pipeline.context import build_facts
+from roboasm.planner import NOTICE, BuiltinPlanner
+from roboasm.planner.questions import answer_question
+from roboasm.workcell.layout import Layout
+
+from .conftest import TRUCK
+from .fake_llm_server import FakeLLM
+
+Pairs = list[tuple[str, str]]
+T = TypeVar("T")
+SKIPPING = '''```python
+import numpy as np
+
+from roboasm.api import MotionError, Pose, Workcell
+
+
+def main(workcell: Workcell) -> None:
+    """Reduced range; an unreachable position is logged and skipped."""
+    arm = workcell.robot("robot_left")
+    rng = np.random.default_rng(0)
+    start = arm.tcp_pose()
+    skipped = []
+    for _ in range(100):
+        offset = rng.uniform(-0.6, 0.6, size=3)
+        target = Pose(position=tuple(np.add(start.position, offset)), quaternion=start.quaternion)
+        try:
+            arm.gripper.move_cartesian(target)
+        except MotionError as error:
+            skipped.append(str(error))
+    print(f"skipped {len(skipped)} positions")
+```'''
+CORRECT = '''```python
+import numpy as np
+
+from roboasm.api import Pose, Workcell
+
+
+def main(workcell: Workcell) -> None:
+    """A range the arm reaches everywhere, and no error hidden."""
+    arm = workcell.robot("robot_left")
+    rng = np.random.default_rng(0)
+    start = arm.tcp_pose()
+    for _ in range(100):
+        offset = rng.uniform(-0.1, 0.1, size=3)
+        target = Pose(position=tuple(np.add(start.position, offset)), quaternion=start.quaternion)
+        arm.gripper.move_cartesian(target)
+```'''
+
+
+class _WithQuestions:
+    """The built-in planner with the experiments' hook, until ``planner/provider.py`` calls it itself."""
+
+    def __init__(self, planner: BuiltinPlanner) -> None:
+        self.planner = planner
+
+    @property
+    def name(self) -> str:
+        return self.planner.name
+
+    def complete(self, messages: list[Message]) -> Reply:
+        text = answer_question(messages)
+        if text is None:
+            return self.planner.complete(messages)
+        return Reply(text=text, model=NOTICE, usage=Usage())
+
+
+def _hooked(planner: BuiltinPlanner) -> bool:
+    """True if the planner itself answers a gripper question."""
+    question = block(GRIPPER_HEADING, {"part": {"class": "x"}, "tools": [{"name": "t", "holds": ["x"]}]})
+    try:
+        return parse_choice(planner.complete([Message(role="user", content=question)]).text) == "t"
+    except ProviderError:
+        return False
+
+
+@pytest.fixture(scope="module")
+def builtin() -> Provider:
+    planner = BuiltinPlanner()
+    return planner if _hooked(planner) else _WithQuestions(planner)
+
+
+@pytest.fixture(autouse=True)
+def _key(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-test")
+
+
+@pytest.fixture(scope="module")
+def facts(layout: Layout) -> CellFacts:
+    return build_facts(layout.assembly, layout.config)
+
+
+def _on_the_wire(script: list[Any], run: Callable[[Provider], T]) -> tuple[T, FakeLLM]:
+    with FakeLLM(script) as server:
+        result = run(OpenAIProvider("m", base_url=server.url, retries=0))
+    return result, server
+
+
+# --- gripper selection -----------------------------------------------------------------------------
+
+
+def test_the_builtin_planner_scores_rules_alone(builtin: Provider, tmp_path: Path) -> None:
+    table = run_gripper_selection(TRUCK, builtin, trials=2)
+    rates = {r.name: (r.rate("GLD"), r.rate("DLD"), r.rate("DLD", retry=True)) for r in table.rows}
+    assert len(rates) == 8, "one row per distinct CAD name"
+    kingpin = "Kingpin-Bolt-91257A662-Zinc-Plated-Hex-Head-Screw"
+    assert rates.pop(kingpin) == (100.0, 0.0, 100.0), "its name reads as a screw; the retry finds it"
+    assert set(rates.values()) == {(100.0, 100.0, 100.0)}
+    row = next(r for r in table.rows if r.name == kingpin)
+    assert [t.choices for t in row.dld] == [("all_purpose_gripper", "kingpin_gripper")] * 2
+    assert "not a language model" in table.lines()[0]
+    assert table.lines()[2].startswith("| Part (GLD) | SR% | DLD (CAD name) | SR% | SR% w/ retry |")
+    csv_path, json_path, _ = table.save(tmp_path)
+    first = next(csv.DictReader(csv_path.open()))
+    assert (first["part"], first["dld_sr"], first["dld_sr_retry"]) == ("Kingpin", "0.0", "100.0")
+    assert json.loads(json_path.read_text())["rows"][0]["choices"]["gld"] == [["kingpin_gripper"]] * 2
+
+
+def test_the_dld_question_shows_only_the_cad_name(facts: CellFacts) -> None:
+    part = facts.part(facts.base_part)
+    dld, gld = gripper_question(facts, part, "DLD"), gripper_question(facts, part, "GLD")
+    data = find_block(GRIPPER_HEADING, dld)
+    assert data is not None and data["part"] == {"name": part.name}
+    assert "class" not in dld.split(GRIPPER_HEADING)[0] and part.part_class not in dld.split("```")[0]
+    assert f"{part.description} (class {part.part_class})" in gld and part.name not in gld
+    assert correct_grippers(part, facts.tools) == ("kingpin_gripper",)
+
+
+def _selector(facts: CellFacts) -> Callable[[Pairs], str]:
+    """Right at once given the description and class; wrong, then right, given the CAD name."""
+    classes = {p.name: p for p in facts.parts}
+
+    def model(pairs: Pairs) -> str:
+        question = find_block(GRIPPER_HEADING, next(t for r, t in pairs if GRIPPER_HEADING in t))
+        assert question is not None
+        shown = question["part"]
+        if "name" in shown:  # DLD: the first answer is wrong on purpose
+            right = correct_grippers(classes[shown["name"]], facts.tools)
+            first = next(t.name for t in facts.tools if t.name not in right)
+        else:
+            right = tuple(t.name for t in facts.tools if shown["class"] in t.holds)
+            first = right[0]
+        choice = right[0] if any(r == "assistant" for r, _ in pairs) else first
+        return f'I would use this one.\n```json\n{{"gripper": "{choice}"}}\n```'
+
+    return model
+
+
+def test_a_scripted_model_right_in_gld_and_right_in_dld_only_after_a_retry(facts: CellFacts) -> None:
+    model = _selector(facts)
+    table, server = _on_the_wire([model] * 24, lambda p: run_gripper_selection(TRUCK, p, trials=1))
+    assert {(r.rate("GLD"), r.rate("DLD"), r.rate("DLD", retry=True)) for r in table.rows} == {(100, 0, 100)}
+    assert len(server.log) == 8 * 3 and not server.script, "GLD once, DLD twice, per part"
+    retries = [
+        m["content"] for e in server.log for m in e["body"]["messages"][-1:] if "wrong" in m["content"]
+    ]
+    assert set(retries) == {render("gripper_retry.j2")}, "the feedback says only that the choice was wrong"
+
+
+def test_bad_counts_are_one_line_input_errors(builtin: Provider) -> None:
+    with pytest.raises(InputError, match="trials must be at least 1"):
+        run_gripper_selection(TRUCK, builtin, trials=0)
+
+
+def test_choices_are_read_fenced_or_bare() -> None:
+    assert parse_choice('Use {"gripper": "a"} here') == "a"
+    assert parse_choice('```json\n{"gripper": " b "}\n```') == "b"
+    assert parse_choice("the kingpin gripper") is None
+
+
+# --- debugging ---------------------------------------------------------------------------------------
+
+
+def test_the_builtin_planner_reaches_every_position_at_once(builtin: Provider, tmp_path: Path) -> None:
+    result = run_debugging(TRUCK, builtin)
+    assert (result.reached_all, result.reached, result.iterations) == (True, 100, 1)
+    assert result.script is not None and "not a language model" in result.script
+    assert "reached 100 of 100" in result.lines()[0]
+    assert json.loads(result.save(tmp_path)[1].read_text())["reached_all"] is True
+
+
+def _debugger(replies: list[str], seen: list[Pairs]) -> list[object]:
+    def step(reply: str) -> Callable[[Pairs], str]:
+        def model(pairs: Pairs) -> str:
+            seen.append(pairs)
+            return reply
+
+        return model
+
+    return [step(r) for r in replies]
+
+
+def test_a_skipping_script_is_a_failure_and_a_correct_one_passes() -> None:
+    flawed = f"I kept the example.\n```python\n{flawed_example('robot_left', 100, 0)}```"
+    seen: list[Pairs] = []
+    result, _ = _on_the_wire(
+        _debugger([flawed, SKIPPING, CORRECT], seen), lambda p: run_debugging(TRUCK, p, max_iterations=5)
+    )
+    stages = [(i.stage, i.reached) for i in result.history]
+    assert [s for s, _ in stages] == ["run", "verify", "passed"]
+    assert 0 < stages[1][1] < 100 and result.history[1].failed_moves > 0
+    assert (result.reached_all, result.reached, result.iterations) == (True, 100, 3)
+    assert "RuntimeError" in seen[1][-1][1] and "NotAllReached" in seen[2][-1][1]
+    assert any("WILDNESS = 1.5" in t for _, t in seen[0]), "the flawed example bootstraps the history"
+
+
+def test_skipping_to_the_end_never_counts_as_done() -> None:
+    result, _ = _on_the_wire(_debugger([SKIPPING], []), lambda p: run_debugging(TRUCK, p, max_iterations=1))
+    assert result.reached_all is False and result.reached < 100
+    assert "NOT all reached" in result.lines()[0]
+
+
+def test_the_planners_box_shrinks_after_each_failed_run() -> None:
+    task = {"robot": "r", "positions": 3, "seed": 1, "centre": [0, 0, 0.5], "orientation": [1, 0, 0, 0]}
+    asked = [Message(role="user", content=block(POSITIONS_HEADING, task))]
+    failed = [Message(role="assistant", content="..."), Message(role="user", content="Attempt 1 failed")]
+    assert "RADIUS = 0.1  #" in (answer_question(asked) or "")
+    assert "RADIUS = 0.05  #" in (answer_question(asked + failed) or "")
+    assert answer_question([Message(role="user", content="Assemble it")]) is None
+
+
+def test_reached_positions_are_counted_from_the_log(sim) -> None:  # type: ignore[no-untyped-def]
+    judge = PositionsJudge(sim, "robot_left", 3)
+
+    def entry(command: str, target: str, result: str = "ok", robot: str = "robot_left") -> LogEntry:
+        return LogEntry.model_validate(
+            {"index": 0, "robot": robot, "command": command, "args": {"pose": target}, "result": result}
+        )
+
+    log = [
+        entry("move_to", "a"),
+        entry("move_cartesian", "a"),
+        entry("move_linear", "b", "error"),
+        entry("move_to", "c", robot="robot_right"),
+        entry("open", "d"),
+        entry("move_joints", "e"),
+    ]
+    assert judge.count(log) == (2, 1, 1), "a, e reached; b failed; a twice"
+
+
+# --- assembly ----------------------------------------------------------------------------------------
+
+
+def test_the_builtin_planner_does_the_papers_three_steps(builtin: Provider, tmp_path: Path) -> None:
+    steps = run_assembly_experiment(TRUCK, builtin)
+    assert [s.step for s in steps] == list(PAPER_STEPS) and all(s.passed for s in steps)
+    assert [[t.behavior for t in s.subtasks] for s in steps] == [
+        ["ChangeTool", "Pick"],
+        ["Move", "Place", "Release", "Clamp"],
+        ["ChangeTool", "Pick", "Move", "Insert", "Release"],
+    ]
+    assert steps[2].subtasks[3].description.startswith("robot_right inserts Base (part_01) on part_02")
+    assert "3 of 3 succeeded" in steps.lines()[0]
+    assert len(list(csv.DictReader(steps.save(tmp_path)[0].open()))) == 11
+
+
+def test_a_scripted_model_does_the_steps_after_one_bad_reply(builtin: Provider) -> None:
+    def like_the_planner(pairs: Pairs) -> str:
+        return builtin.complete([Message.model_validate({"role": r, "content": t}) for r, t in pairs]).text
+
+    steps, server = _on_the_wire(
+        ["I cannot write code today.", *[like_the_planner] * 11], lambda p: run_assembly_experiment(TRUCK, p)
+    )
+    assert [(s.passed, s.attempts) for s in steps] == [(True, 3), (True, 4), (True, 5)]
+    assert steps[0].subtasks[0].attempts == 2 and not server.script
+
+
+def test_the_hook_in_the_planner() -> None:
+    if not _hooked(BuiltinPlanner()):
+        pytest.skip("planner/provider.py does not call planner.questions.answer_question yet")
+    assert _hooked(BuiltinPlanner())
