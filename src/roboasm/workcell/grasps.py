@@ -1,0 +1,383 @@
+"""Part geometry and grasp frames: where a gripper's TCP goes on a part, or why it cannot.
+
+A part's :class:`Shape` is taken in the assembly frame, which the generated vise keeps aligned
+with the world; a :class:`Rest` says which of its faces lies on the tray.
+
+A grasp comes from above in the tray (TCP z down), centred on the part, the fingers closing across
+its narrowest horizontal extent (the other one if that fails). The fingertips go as deep as keeps
+the fingers on the part (the grip ``handling`` checks: the fingers span the TCP's z from
+``-finger_length`` to 0) and clear of everything already assembled when the part goes in: the
+closed fingers, the gripper's body and the wrist over the whole insertion from the approach
+frame, the opened fingers as they back away. Parts already mated, the vise, its jaws and the
+table are boxes; the built-in planner's habit of holding a slender part near its trailing end is
+taken into account.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from roboasm.design.model import Assembly, Part
+from roboasm.planner.scripts import END_MARGIN
+from roboasm.workcell.config import GripperConfig, PoseSpec
+from roboasm.workcell.sim import APPROACH, APPROACH_CLEARANCE
+
+__all__ = [
+    "FINGER",
+    "Grasp",
+    "Mate",
+    "Rect",
+    "Rest",
+    "Shape",
+    "box_corners",
+    "plan_grasp",
+    "pose_spec",
+    "shapes",
+    "standoff",
+    "tray_zones",
+]
+
+Mat = NDArray[np.float64]
+FINGER = 0.01
+"""Finger thickness across the closing direction and half its width along it (m)."""
+_CLEAR = 3e-4
+"""Least clearance (m) between the tool and an obstacle along the TCP axis."""
+_LATERAL = 2e-4
+"""Sideways overlap (m) below which the tool only touches an obstacle."""
+_RETREAT = 0.1
+"""How far the released tool backs away along its axis (the planner's CLEARANCE, m)."""
+_WRIST = (0.045, 0.12)
+"""Half-width and length (m) of the tool changer and wrist behind the tool plate."""
+_ZONE = 0.003
+"""Extra room (m) around the finger and body zones of a grasp in the tray."""
+Rect = NDArray[np.float64]
+"""``[x0, y0, x1, y1]``: an axis-aligned rectangle in the tray plane."""
+
+
+def box_corners(lo: Sequence[float] | Mat, hi: Sequence[float] | Mat) -> Mat:
+    """The eight corners of the box ``lo``..``hi``."""
+    return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+
+
+@dataclass(frozen=True)
+class Shape:
+    """One part's geometry: points and box in the assembly frame, its box in its own frame."""
+
+    part: Part
+    points: Mat
+    lo: Mat
+    hi: Mat
+    com: Mat
+    rotation: Mat
+    origin: Mat
+    local: tuple[Mat, Mat]
+    round_axis: Mat | None = None
+    from_mesh: bool = False
+
+    def to_part(self, points: Mat) -> Mat:
+        """Assembly-frame points in the part's own frame."""
+        return np.asarray((points - self.origin) @ self.rotation)
+
+
+def shapes(assembly: Assembly, folder: Path | None) -> dict[str, Shape]:
+    """Every part's :class:`Shape`; its mesh (``folder``-relative) gives the points where it exists."""
+    cache: dict[str, Mat | None] = {}
+    return {p.id: _shape(assembly, p, folder, cache) for p in assembly.parts}
+
+
+def _shape(assembly: Assembly, part: Part, folder: Path | None, cache: dict[str, Mat | None]) -> Shape:
+    """One part's :class:`Shape` (meshes read once each, through ``cache``)."""
+    rotation, origin = part.pose.rotation_matrix(), np.asarray(part.pose.position, dtype=float)
+    lo, hi = np.asarray(part.bbox.min, dtype=float), np.asarray(part.bbox.max, dtype=float)
+    mesh = None
+    if folder is not None and part.mesh:
+        if part.mesh not in cache:
+            cache[part.mesh] = _vertices(folder / part.mesh)
+        mesh = cache[part.mesh]
+    points = box_corners(lo, hi) if mesh is None else mesh @ rotation.T + origin
+    moved = (box_corners(lo, hi) - origin) @ rotation
+    return Shape(
+        part=part,
+        points=points,
+        lo=lo,
+        hi=hi,
+        com=np.asarray(part.center_of_mass, dtype=float),
+        rotation=rotation,
+        origin=origin,
+        local=(moved.min(axis=0), moved.max(axis=0)),
+        round_axis=_round_axis(assembly, part, hi - lo),
+        from_mesh=mesh is not None,
+    )
+
+
+def _vertices(path: Path) -> Mat | None:
+    """Mesh vertices (part frame, m), or None if the file is missing or unreadable."""
+    if not path.is_file():
+        return None
+    import trimesh
+
+    try:
+        mesh = trimesh.load(path, force="mesh")
+    except (ValueError, OSError):
+        return None
+    vertices: Mat = np.asarray(getattr(mesh, "vertices", np.zeros((0, 3))), dtype=np.float64)
+    return vertices if len(vertices) >= 4 else None
+
+
+def _round_axis(assembly: Assembly, part: Part, size: Mat) -> Mat | None:
+    """The axis of a cylinder fit through the part if its cross-section is round, else None."""
+    for joint in assembly.joints:
+        if part.id in (joint.a, joint.b) and joint.axis is not None:
+            axis = np.abs(np.asarray(joint.axis, dtype=float))
+            k = int(np.argmax(axis))
+            if axis[k] > 0.999:
+                cross = [float(size[j]) for j in range(3) if j != k]
+                if max(cross) <= min(cross) * 1.16:
+                    return np.asarray(joint.axis, dtype=float)
+    return None
+
+
+@dataclass(frozen=True)
+class Rest:
+    """A way to lie in the tray: ``down`` (assembly frame) rests on it; ``tilt`` turns it so."""
+
+    down: Mat
+    tilt: Mat
+    kind: str
+
+
+@dataclass(frozen=True)
+class Mate:
+    """What a part meets when it goes in: its host, direction and travel, the boxes already there."""
+
+    host: str | None
+    direction: Mat
+    travel: float
+    obstacles: list[tuple[str, Mat, Mat]]
+    slender: bool
+
+
+def standoff(shape: Shape, host: Shape | None, direction: Mat) -> float:
+    """How far the approach frame stands off the mate (as ``Simulation._standoff``)."""
+    if host is None:
+        return APPROACH
+    lead = float((box_corners(shape.lo, shape.hi) @ direction).max())
+    start = float((box_corners(host.lo, host.hi) @ direction).min())
+    return max(APPROACH, lead - start + APPROACH_CLEARANCE)
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """A grasp of ``part`` by ``gripper``: TCP axes and origin in the part frame."""
+
+    part: str
+    gripper: str
+    rotation: Mat
+    position: Mat
+    used: Mat
+    """The TCP origin where the built-in planner holds it (shifted for slender parts)."""
+    width: float
+    opening: float
+    """How wide the built-in planner opens the fingers to pick it."""
+    tips: tuple[float, float]
+    """Fingertip heights above the tray top at ``position`` and at ``used`` (m)."""
+
+
+def plan_grasp(shape: Shape, rest: Rest, gripper: GripperConfig, mate: Mate) -> Grasp | str:
+    """The grasp of ``shape`` lying as ``rest`` by ``gripper``, or why there is none."""
+    tilted = rest.tilt @ shape.rotation  # part frame -> tray frame (before the yaw)
+    local = box_corners(*shape.local) @ tilted.T
+    across = [0, 1] if np.ptp(local[:, 0]) <= np.ptp(local[:, 1]) else [1, 0]
+    why = ""
+    for k in across:
+        found = _grasp_across(shape, tilted, k, gripper, mate)
+        if isinstance(found, Grasp):
+            return found
+        why = why or found
+    return why
+
+
+def _axes(tilted: Mat, k: int) -> Mat:
+    """TCP axes in the part frame: z down in the tray, x (the fingers' closing) along tray axis ``k``."""
+    x = np.eye(3)[k]
+    z = np.array([0.0, 0.0, -1.0])
+    return np.asarray(tilted.T @ np.column_stack([x, np.cross(z, x), z]))
+
+
+def _grasp_across(shape: Shape, tilted: Mat, k: int, gripper: GripperConfig, mate: Mate) -> Grasp | str:
+    """The grasp with the fingers closing along tray axis ``k``, or why there is none."""
+    g = _axes(tilted, k)
+    if float((shape.rotation @ g[:, 2])[2]) > 0.1:
+        return "its TCP would point up at its mate"
+    box = box_corners(*shape.local) @ g
+    lo, hi = box.min(axis=0), box.max(axis=0)
+    width = float(hi[0] - lo[0])
+    holds = gripper.holds
+    if not holds.min_width <= width <= min(holds.max_width, gripper.stroke):
+        return (
+            f"too {'narrow' if width < holds.min_width else 'wide'}: {width * 1e3:.1f} mm across the fingers "
+            f"of {gripper.name}, which grips {holds.min_width * 1e3:.0f} to {holds.max_width * 1e3:.0f} mm"
+        )
+    tight = shape.to_part(box_corners(shape.lo, shape.hi)) @ g
+    top, bottom = float(tight[:, 2].min()), float(tight[:, 2].max())
+    centre = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.0])
+    shift = _planner_shift(shape, g, mate) @ g
+    tcp = centre + np.array([shift[0], shift[1], 0.0])
+    depth = _depth(
+        shape, g, mate, tcp=tcp, shift_u=float(shift[2]), extent=(top, bottom), width=width, gripper=gripper
+    )
+    if isinstance(depth, str):
+        return depth
+    position = g @ (centre + np.array([0.0, 0.0, depth]))
+    size = shape.local[1] - shape.local[0]
+    opening = min(gripper.stroke, max(float(size[0]), float(size[1])) + 0.012)
+    return Grasp(
+        shape.part.id,
+        gripper.name,
+        g,
+        position,
+        position + g @ shift,
+        width,
+        opening,
+        (bottom - depth, bottom - depth - float(shift[2])),
+    )
+
+
+def _planner_shift(shape: Shape, g: Mat, mate: Mate) -> Mat:
+    """The built-in planner's move of the grasp toward a slender part's trailing end (part frame)."""
+    if not mate.slender:
+        return np.zeros(3)
+    axis = shape.rotation.T @ mate.direction
+    if abs(float(g[:, 2] @ axis)) > 0.5:
+        return np.zeros(3)
+    length = float(np.abs(axis) @ (shape.local[1] - shape.local[0]))
+    return np.asarray(-(length / 2 - END_MARGIN) * axis)
+
+
+def _elements(width: float, gripper: GripperConfig) -> list[tuple[Mat, float, float, bool]]:
+    """The tool as boxes: (lateral rectangle, u from, u to, swept along the insertion)."""
+    fl, tcp = gripper.finger_length, float(np.linalg.norm(gripper.tcp.position))
+    bx, by = gripper.body[0] / 2, gripper.body[1] / 2
+    open_x = gripper.stroke / 2
+    out: list[tuple[Mat, float, float, bool]] = []
+    for side in (-1, 1):
+        closed = sorted((side * width / 2, side * (width / 2 + FINGER)))
+        opened = sorted((side * open_x, side * (open_x + FINGER)))
+        out.append((np.array([closed[0], -FINGER, closed[1], FINGER]), -fl, 0.0, True))
+        out.append((np.array([opened[0], -FINGER, opened[1], FINGER]), -fl - _RETREAT, 0.0, False))
+    out.append((np.array([-bx, -by, bx, by]), -tcp, -(fl - 0.005), True))
+    out.append((np.array([-bx, -by, bx, by]), -tcp - _RETREAT, -(fl - 0.005), False))
+    w = _WRIST[0]
+    out.append((np.array([-w, -w, w, w]), -tcp - _WRIST[1], -tcp, True))
+    return out
+
+
+def _obstacle_boxes(shape: Shape, g: Mat, mate: Mate) -> list[tuple[str, Mat, Mat, bool]]:
+    """Obstacles in grasp coordinates (part frame turned to the TCP axes): at the mate and swept."""
+    out = []
+    for name, lo, hi in mate.obstacles:
+        corners = box_corners(lo, hi)
+        still = shape.to_part(corners) @ g
+        swept = np.vstack([still, shape.to_part(corners + mate.travel * mate.direction) @ g])
+        out.append((name, still.min(axis=0), still.max(axis=0), False))
+        out.append((name, swept.min(axis=0), swept.max(axis=0), True))
+    return out
+
+
+def _depth(
+    shape: Shape,
+    g: Mat,
+    mate: Mate,
+    *,
+    tcp: Mat,
+    shift_u: float,
+    extent: tuple[float, float],
+    width: float,
+    gripper: GripperConfig,
+) -> float | str:
+    """The fingertips' u (depth coordinate) for the grasp: nearest the preferred grip, clear of all."""
+    top, bottom = extent
+    height = bottom - top
+    least = min(0.001, 0.4 * height)
+    low = top + least + max(0.0, -shift_u)
+    high = min(bottom - least, top + gripper.finger_length - 0.006) - max(0.0, shift_u)
+    if high < low:
+        return f"it is too thin for the fingers of {gripper.name} ({height * 1e3:.1f} mm)"
+    banned: list[tuple[float, float, str]] = []
+    obstacles = _obstacle_boxes(shape, g, mate)
+    for rect, a, b, swept in _elements(width, gripper):
+        for name, lo, hi, moving in obstacles:
+            if moving != swept or not _overlaps(rect, lo - tcp, hi - tcp):
+                continue
+            banned.append((lo[2] - b - _CLEAR - shift_u, hi[2] - a + _CLEAR - shift_u, name))
+    want = top + min(0.5 * height, 0.6 * (gripper.finger_length - 0.005), 0.03)
+    best = _nearest_free(low, high, banned, want)
+    if best is None:
+        blocking = sorted({n for a, b, n in banned if a < high and b > low})
+        return f"the fingers of {gripper.name} would hit {', '.join(blocking)} at its mate"
+    return best
+
+
+def _overlaps(rect: Mat, lo: Mat, hi: Mat) -> bool:
+    """True if ``rect`` (sideways, in grasp coordinates) cuts into the box ``lo``..``hi``."""
+    return bool(
+        rect[0] < hi[0] - _LATERAL
+        and lo[0] < rect[2] - _LATERAL
+        and rect[1] < hi[1] - _LATERAL
+        and lo[1] < rect[3] - _LATERAL
+    )
+
+
+def _nearest_free(
+    low: float, high: float, banned: list[tuple[float, float, str]], want: float
+) -> float | None:
+    """The value in [low, high] outside every open interval of ``banned`` nearest ``want``."""
+    free = [(low, high)]
+    for a, b, _ in sorted(banned):
+        free = [
+            piece for lo, hi in free for piece in ((lo, min(hi, a)), (max(lo, b), hi)) if piece[1] >= piece[0]
+        ]
+    if not free:
+        return None
+    return min((min(max(want, lo), hi) for lo, hi in free), key=lambda v: abs(v - want))
+
+
+def tray_zones(
+    grasp: Grasp, gripper: GripperConfig, tilted: Mat, centre: Mat
+) -> tuple[list[Rect], list[tuple[Rect, float]]]:
+    """The finger and body zones of ``grasp`` in the tray (tilted frame, relative to ``centre``)."""
+    k = 0 if abs(float((tilted @ grasp.rotation[:, 0])[0])) > 0.5 else 1
+    fingers: list[Rect] = []
+    bodies: list[tuple[Rect, float]] = []
+    half = np.array([grasp.opening / 2 + FINGER, FINGER]) + _ZONE
+    body = np.array(gripper.body[:2]) / 2 + _ZONE
+    for origin, tip in zip((grasp.position, grasp.used), grasp.tips, strict=True):
+        at = (tilted @ origin)[:2] - centre
+        fingers.append(_rect(at, half, k))
+        bodies.append((_rect(at, body, k), tip + gripper.finger_length - 0.005))
+    return fingers, bodies
+
+
+def _rect(at: Mat, half: Mat, k: int) -> Rect:
+    """A rectangle about ``at``: ``half`` along tray axis ``k``, then along the other."""
+    hx, hy = (half[0], half[1]) if k == 0 else (half[1], half[0])
+    return np.array([at[0] - hx, at[1] - hy, at[0] + hx, at[1] + hy])
+
+
+def pose_spec(rotation: Mat, position: Mat) -> PoseSpec:
+    """A :class:`PoseSpec` (roll-pitch-yaw in degrees, as ``config`` composes them), rounded."""
+    r = np.asarray(rotation)
+    pitch = math.asin(max(-1.0, min(1.0, -float(r[2, 0]))))
+    if abs(float(r[2, 0])) < 1 - 1e-9:
+        roll, yaw = math.atan2(r[2, 1], r[2, 2]), math.atan2(r[1, 0], r[0, 0])
+    else:
+        roll, yaw = 0.0, math.atan2(-float(r[0, 1]), float(r[1, 1]))
+    angles = tuple(round(math.degrees(a), 4) + 0.0 for a in (roll, pitch, yaw))
+    pos = tuple(round(float(v), 6) + 0.0 for v in position)
+    return PoseSpec.model_validate({"position": pos, "rpy_deg": angles if any(angles) else None})
