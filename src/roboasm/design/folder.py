@@ -53,6 +53,9 @@ class DesignConfig(_Strict):
     cad: str = Field(min_length=1, description="CAD file relative to the folder (.step/.stp/.json).")
     task: str = "Assemble the design"
     base_part: str | None = Field(default=None, description="Part fixed in the vise; default: heaviest.")
+    collision: Literal["fine", "fast"] = Field(
+        default="fine", description="Convex decomposition effort: fine (CoACD defaults) or fast."
+    )
 
 
 class DescriptionEntry(_Strict):

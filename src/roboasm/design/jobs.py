@@ -76,7 +76,7 @@ def write_meshes(result: ExtractResult) -> tuple[Assembly, int, int]:
         return result.assembly, 0, 0
     from roboasm.design.meshes import export_meshes
 
-    files = export_meshes(result.shapes, result.folder.root)
+    files = export_meshes(result.shapes, result.folder.root, profile=result.folder.config().collision)
     parts = [_with_files(p, files) for p in result.assembly.parts]
     reused = sum(f.reused for f in files.values())
     return result.assembly.model_copy(update={"parts": parts}), len(files) - reused, reused

@@ -85,17 +85,28 @@ class _Mesh(NamedTuple):
     faces: NDArray[np.int64]
 
 
+FAST_SEARCH = {"mcts_iterations": 30, "mcts_max_depth": 2, "mcts_nodes": 10, "resolution": 500}
+"""CoACD search settings of the ``fast`` collision profile: about 5x faster on a plate with holes
+(35 s instead of 160 s here), same concavity threshold; ``fine`` uses CoACD's defaults."""
+
+
 def export_meshes(
-    shapes: Mapping[str, Any], folder: Path, *, seed: int = 0, threshold: float = 0.05
+    shapes: Mapping[str, Any],
+    folder: Path,
+    *,
+    seed: int = 0,
+    threshold: float = 0.05,
+    profile: str = "fine",
 ) -> dict[str, MeshFiles]:
     """Write visual meshes and convex collision pieces of ``shapes`` (mm) into ``folder`` (m).
 
     ``shapes`` maps a product key (a safe file stem) to an OCP ``TopoDS_Shape``. ``seed`` and
-    ``threshold`` (CoACD concavity, relative to the part size) go to the decomposition.
+    ``threshold`` (CoACD concavity, relative to the part size) go to the decomposition;
+    ``profile`` ``fast`` searches less (:data:`FAST_SEARCH`), ``fine`` uses CoACD's defaults.
     Raises ``ValueError`` for an unsafe key and :class:`CadError` for a shape without faces.
     """
     folder = Path(folder)
-    params = _params(seed, threshold)
+    params = _params(seed, threshold) | (FAST_SEARCH if profile == "fast" else {})
     old = _read_manifest(folder)
     entries = {key: _export_one(key, shapes[key], folder, params, old.get(key)) for key in shapes}
     _remove_stale(folder, old, entries)
@@ -267,6 +278,7 @@ def _decompose(mesh: _Mesh, params: dict[str, Any]) -> list[NDArray[np.float64]]
         threshold=params["threshold"],
         max_convex_hull=params["max_convex_hull"],
         seed=params["seed"],
+        **{k: params[k] for k in FAST_SEARCH if k in params},
     )
     return [np.asarray(vertices, dtype=np.float64) for vertices, _ in parts]
 

@@ -1,0 +1,156 @@
+"""``roboasm init DESIGN.step``: any STEP assembly (or Fusion 360 Gallery JSON) becomes a design folder.
+
+Written: the CAD file, ``design.toml``, ``descriptions.yaml`` (one guessed entry per part, marked
+``guess: true``), the extracted ``assembly.json`` with meshes and the derived sequence, a
+``workcell.toml`` (the default cell, or the user's, with a kit-tray slot, grippers and grasp frames
+for every part) and ``reachability.txt``: which robot reaches every slot, the vise and each
+insertion approach, with suggestions for what does not.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import tomli_w
+import yaml
+
+from roboasm.errors import CadError, InputError
+
+__all__ = ["InitReport", "init_design"]
+
+
+@dataclass(frozen=True)
+class InitReport:
+    """What ``roboasm init`` wrote and found."""
+
+    folder: Path
+    parts: int
+    guessed: int
+    derived_sequence: bool
+    warnings: list[str] = field(default_factory=list)
+    unholdable: dict[str, str] = field(default_factory=dict)
+    reach: list[str] = field(default_factory=list)
+    problems: list[str] = field(default_factory=list)
+
+    def lines(self) -> list[str]:
+        """The summary printed on stderr."""
+        out = [
+            f"design folder: {self.folder}",
+            f"parts: {self.parts} ({self.guessed} descriptions guessed from CAD names: confirm them in "
+            "descriptions.yaml)",
+            "sequence: derived by disassembly" if self.derived_sequence else "sequence: from the CAD file",
+        ]
+        out += [f"warning: {w}" for w in self.warnings]
+        out += [f"no gripper can hold {p}: {why}" for p, why in self.unholdable.items()]
+        out += ["reachability:", *(f"  {line}" for line in self.reach)]
+        if not self.problems and not self.unholdable:
+            task = f'"Assemble the {self.folder.name.replace("_", " ")}"'
+            out.append(f"next: roboasm run {self.folder} --task {task}")
+        return out
+
+
+def init_design(source: Path, out: Path | None = None, workcell: Path | None = None) -> InitReport:
+    """Make a design folder for the assembly in ``source``."""
+    from roboasm.design.extract import read_cad
+
+    raw = read_cad(source)
+    if len(raw.parts) < 2:
+        raise CadError(
+            f"holds {len(raw.parts)} solid and no assembly",
+            str(source),
+            "give an assembly of two or more parts",
+        )
+    folder = out or Path(_slug(source.stem))
+    _prepare(folder, source)
+    guessed = _write_sidecars(folder, source, [p.name for p in raw.parts])
+    return _extract_and_equip(folder, workcell, guessed)
+
+
+def _slug(text: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in text.lower()).strip("_") or "design"
+
+
+def _prepare(folder: Path, source: Path) -> None:
+    if (folder / "design.toml").exists():
+        raise InputError(
+            f"{folder} already holds a design", str(folder), "choose another --out, or remove it"
+        )
+    folder.mkdir(parents=True, exist_ok=True)
+    if source.resolve() != (folder / source.name).resolve():
+        shutil.copyfile(source, folder / source.name)
+
+
+def _write_sidecars(folder: Path, source: Path, names: list[str]) -> int:
+    from roboasm.design.guess import guess_entry
+
+    name = _slug(source.stem)
+    design = {
+        "name": name,
+        "cad": source.name,
+        "task": f"Assemble the {name.replace('_', ' ')}",
+        "collision": "fast",
+    }
+    (folder / "design.toml").write_text(tomli_w.dumps(design), encoding="utf-8")
+    entries = {}
+    for part in dict.fromkeys(names):
+        e = guess_entry(part)
+        entries[part] = {
+            "description": e.description,
+            "class": e.part_class,
+            "material": e.material,
+            "guess": True,
+        }
+    header = "# Guessed from the CAD names by roboasm init: confirm each entry, then set guess: false.\n"
+    text = yaml.safe_dump(entries, sort_keys=False, allow_unicode=True)
+    (folder / "descriptions.yaml").write_text(header + text, encoding="utf-8")
+    return len(entries)
+
+
+def _extract_and_equip(folder: Path, workcell: Path | None, guessed: int) -> InitReport:
+    from roboasm.design.jobs import extract_to_files
+    from roboasm.workcell.autocell import auto_workcell, load_default_cell, workcell_toml
+    from roboasm.workcell.config import load_workcell_config
+
+    assembly = extract_to_files(folder, None, True).assembly
+    biggest = max(assembly.parts, key=lambda p: p.volume)
+    if biggest.id != assembly.base_part:  # the part everything builds on, not the heaviest guess
+        _set_base(folder, assembly.part(biggest.id).path)
+        assembly = extract_to_files(folder, None, True).assembly  # meshes are reused (cached)
+    base = load_workcell_config(workcell) if workcell is not None else load_default_cell()
+    cell = auto_workcell(assembly, base, folder=folder)
+    header = f"Workcell for {assembly.name}, generated by roboasm init from {workcell or 'the default cell'}."
+    (folder / "workcell.toml").write_text(workcell_toml(cell.config, header), encoding="utf-8")
+    reach, problems = _reachability(folder)
+    return InitReport(
+        folder,
+        len(assembly.parts),
+        guessed,
+        assembly.sequence_derived,
+        [*assembly.warnings, *cell.warnings],
+        dict(cell.unholdable),
+        reach,
+        problems,
+    )
+
+
+def _set_base(folder: Path, ref: str) -> None:
+    import tomllib
+
+    path = folder / "design.toml"
+    design = tomllib.loads(path.read_text(encoding="utf-8")) | {"base_part": ref}
+    path.write_text(tomli_w.dumps(design), encoding="utf-8")
+
+
+def _reachability(folder: Path) -> tuple[list[str], list[str]]:
+    from roboasm.workcell.layout import load_layout
+    from roboasm.workcell.reach import reachability
+
+    report = reachability(load_layout(folder))
+    (folder / "reachability.txt").write_text("\n".join(report.lines()) + "\n", encoding="utf-8")
+    (folder / "reachability.json").write_text(
+        json.dumps(json.loads(report.to_json()), indent=1), encoding="utf-8"
+    )
+    return report.lines(), report.problems()

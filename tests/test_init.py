@@ -1,0 +1,84 @@
+"""``roboasm init`` on STEP assemblies the project has never seen, then ``roboasm run`` with the built-in
+planner: a verified run without any hand edit, and a readable reachability report."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+import yaml
+
+from roboasm.cli import main
+from roboasm.design.generators import GENERATORS, GeneratedDesign
+from roboasm.pipeline.budget import RunOptions
+from roboasm.pipeline.init import init_design
+from roboasm.pipeline.jobs import start_run
+
+from .conftest import ROOT
+
+
+def test_init_reports_what_it_cannot_do(tmp_path: Path) -> None:
+    """Screws and washers on a bracket: init writes the folder and names each problem with its reason."""
+    design = GENERATORS["bracket_screws"](tmp_path / "bracket.step", 1)
+    report = init_design(design.path, tmp_path / "bracket")
+    assert (report.folder / "workcell.toml").is_file() and (report.folder / "reachability.txt").is_file()
+    lines = "\n".join(report.lines())
+    for part, why in report.unholdable.items():
+        assert f"no gripper can hold {part}: {why}" in lines
+    assert "next: roboasm run" not in lines or not report.unholdable
+
+
+@pytest.mark.parametrize("kind", ["dowel_plate"])
+def test_init_then_run_assembles_a_new_design(kind: str, tmp_path: Path) -> None:
+    write: Callable[[Path, int], GeneratedDesign] = GENERATORS[kind]
+    design = write(tmp_path / f"{kind}.step", 1)
+    report = init_design(design.path, tmp_path / kind)
+    folder = report.folder
+    assert report.parts == design.part_count and not report.unholdable and not report.problems, report.lines()
+    descriptions = yaml.safe_load((folder / "descriptions.yaml").read_text())
+    assert all(entry["guess"] for entry in descriptions.values())
+    assert (folder / "reachability.txt").read_text().count("ok") >= design.part_count
+    outcome = start_run(
+        folder, f"Assemble the {kind}", "builtin", tmp_path / "run", RunOptions(pictures=False)
+    )
+    assert outcome.ok, outcome.record.stop_reason
+
+
+def test_the_cli_prints_the_next_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    design = GENERATORS["dowel_plate"](tmp_path / "plate.step", 0)
+    main(["init", str(design.path), "--out", str(tmp_path / "plate")])
+    err = capsys.readouterr().err
+    assert "reachability:" in err and "descriptions guessed from CAD names" in err
+    assert f"next: roboasm run {tmp_path / 'plate'}" in err
+
+
+def test_a_single_solid_is_not_an_assembly(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import numpy as np
+
+    from roboasm.design.step_writer import StepAssemblyWriter, box
+
+    writer = StepAssemblyWriter("lonely")
+    writer.instance(
+        writer.root, writer.product("Only-Block", box((0, 0, 0), (20, 20, 20))), np.eye(4), "Only-Block"
+    )
+    writer.write(tmp_path / "one.step")
+    with pytest.raises(SystemExit) as stop:
+        main(["init", str(tmp_path / "one.step"), "--out", str(tmp_path / "one")])
+    assert stop.value.code == 2
+    assert "holds 1 solid and no assembly" in capsys.readouterr().err
+
+
+def test_an_existing_design_folder_is_not_overwritten(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as stop:
+        main(
+            [
+                "init",
+                str(ROOT / "examples/pulley_block/pulley_block.step"),
+                "--out",
+                str(ROOT / "examples/pulley_block"),
+            ]
+        )
+    assert stop.value.code == 2 and "already holds a design" in capsys.readouterr().err
