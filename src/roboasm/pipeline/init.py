@@ -34,6 +34,7 @@ class InitReport:
     unholdable: dict[str, str] = field(default_factory=dict)
     reach: list[str] = field(default_factory=list)
     problems: list[str] = field(default_factory=list)
+    name: str = ""
 
     def lines(self) -> list[str]:
         """The summary printed on stderr."""
@@ -47,7 +48,7 @@ class InitReport:
         out += [f"no gripper can hold {p}: {why}" for p, why in self.unholdable.items()]
         out += ["reachability:", *(f"  {line}" for line in self.reach)]
         if not self.problems and not self.unholdable:
-            task = f'"Assemble the {self.folder.name.replace("_", " ")}"'
+            task = f'"Assemble the {(self.name or self.folder.name).replace("_", " ")}"'
             out.append(f"next: roboasm run {self.folder} --task {task}")
         return out
 
@@ -133,6 +134,7 @@ def _extract_and_equip(folder: Path, workcell: Path | None, guessed: int) -> Ini
         dict(cell.unholdable),
         reach,
         problems,
+        assembly.name,
     )
 
 
