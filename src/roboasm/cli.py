@@ -334,6 +334,21 @@ def experiment(name: str, design: Path, llm: str | None, trials: int, out: Path 
         click.echo(line)
 
 
+@cli.command("eval")
+@click.argument("cases", type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path), default=Path("runs/eval"), show_default=True)
+@click.option("--workers", type=click.IntRange(1, 64), default=2, show_default=True, help="Local processes.")
+def eval_command(cases: Path, out: Path, workers: int) -> None:
+    """Run a CASES file (design, task) x providers x trials and report success, pass@k, tokens, cost, time."""
+    from roboasm.experiments.evaluate import load_cases, run_eval
+
+    result = run_eval(load_cases(cases), out, workers=workers)
+    for line in result.lines():
+        click.echo(line)
+    for path in result.save(out):
+        _say(f"wrote {path}")
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the CLI; user errors become one line on stderr and exit code 2."""
     try:

@@ -1,0 +1,60 @@
+"""``roboasm eval``: a three-case file run in a local process pool, with a provider that fails."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+
+from roboasm.cli import main
+from roboasm.experiments.evaluate import load_cases, pass_at_k
+
+from .conftest import ROOT
+from .fake_llm_server import FakeLLM
+from .renamed import renamed_copy
+
+PULLEY = ROOT / "examples" / "pulley_block"
+
+
+def test_pass_at_k_is_the_unbiased_estimator() -> None:
+    assert pass_at_k(5, 0, 1) == 0.0 and pass_at_k(5, 5, 3) == 1.0
+    assert pass_at_k(4, 1, 1) == pytest.approx(0.25) and pass_at_k(4, 1, 2) == pytest.approx(0.5)
+
+
+def test_three_cases_locally(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    renamed_copy(PULLEY, tmp_path / "renamed")
+    with FakeLLM([500] * 50) as server:
+        cases = {
+            "cases": [
+                {"design": str(PULLEY), "task": "Assemble the pulley block", "name": "pulley"},
+                {"design": str(tmp_path / "renamed"), "task": "Assemble it", "name": "renamed"},
+                {"design": str(PULLEY), "task": "Put the pulley on", "name": "pulley-2"},
+            ],
+            "providers": ["builtin", f"openai-compatible:down@{server.url}"],
+            "trials": 2,
+            "max_attempts": 2,
+        }
+        (tmp_path / "cases.yaml").write_text(json.dumps(cases))
+        main(["eval", str(tmp_path / "cases.yaml"), "--out", str(tmp_path / "eval"), "--workers", "2"])
+    rows = list(csv.DictReader((tmp_path / "eval" / "summary.csv").open()))
+    assert len(rows) == 6
+    for row in rows:
+        working = row["provider"] == "builtin"
+        assert float(row["assembly_success"]) == (1.0 if working else 0.0)
+        assert float(row["pass@2"]) == (1.0 if working else 0.0)
+    trials = json.loads((tmp_path / "eval" / "results.json").read_text())["trials"]
+    assert len(trials) == 12 and all("InternalServerError" in t["stop_reason"] for t in trials if not t["ok"])
+    assert (tmp_path / "eval" / "success.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "| case | provider |" in capsys.readouterr().out
+
+
+def test_a_bad_cases_file_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "c.yaml").write_text("cases: []\n")
+    with pytest.raises(SystemExit) as stop:
+        main(["eval", str(tmp_path / "c.yaml")])
+    assert stop.value.code == 2 and "cases: List should have at least 1 item" in capsys.readouterr().err
+    with pytest.raises(Exception, match="trials"):
+        (tmp_path / "d.yaml").write_text("cases: [{design: x, task: y}]\ntrials: 0\n")
+        load_cases(tmp_path / "d.yaml")
