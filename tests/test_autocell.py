@@ -14,10 +14,12 @@ import numpy as np
 import pytest
 
 from roboasm.design.extract import extract_design
+from roboasm.design.generators import GENERATORS
 from roboasm.design.jobs import write_meshes
 from roboasm.design.model import Assembly, BoundingBox, load_assembly
 from roboasm.design.synthetic import write_synthetic
 from roboasm.pipeline.budget import RunOptions
+from roboasm.pipeline.init import init_design
 from roboasm.pipeline.jobs import start_run
 from roboasm.workcell.autocell import AutoCell, auto_workcell, load_default_cell, workcell_toml
 from roboasm.workcell.config import WorkcellConfig, load_workcell_config
@@ -55,6 +57,32 @@ def synthetic(tmp_path_factory: pytest.TempPathFactory) -> Path:
     assembly, _, _ = write_meshes(extract_design(folder))
     (folder / "assembly.json").write_text(assembly.to_json())
     return folder
+
+
+@pytest.fixture(scope="module")
+def bracket(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """``roboasm init`` of a base plate, an angle bracket and two M5 screws with washers (seed 1)."""
+    root = tmp_path_factory.mktemp("bracket")
+    design = GENERATORS["bracket_screws"](root / "b.step", 1)
+    return init_design(design.path, root / "design").folder
+
+
+def test_grasps_clear_what_is_assembled_by_its_collision_pieces(bracket: Path) -> None:
+    """The bracket's bounding box fills the space over its flange; its convex pieces do not."""
+    assembly = load_assembly(bracket / "assembly.json")
+    cell = auto_workcell(assembly, folder=bracket)
+    order = [s.part for s in sorted(assembly.sequence, key=lambda s: s.index)]
+    washer, screw = (next(p for p in order if assembly.part(p).part_class == c) for c in ("washer", "screw"))
+    grasps = {g.part: g for g in cell.config.grasps}
+    assert grasps[washer].gripper == "small_gripper" and grasps[screw].gripper == "screwdriver"
+    # the fingertips stay above what the part lies on: the bracket under the washer, the washer
+    # under the screw's head (the screw's frame is turned over: its z points down the shank)
+    assert 0.0 < grasps[washer].pose.position[2] < 0.001
+    assert -0.001 < grasps[screw].pose.position[2] < 0.0
+    # the second washer and screw: with the scene's 10 mm fingers one finger meets the bracket's
+    # upright (8.5 mm from the washer, 9.5 mm from the head) and, turned a quarter, the first pair
+    for pid, why in cell.unholdable.items():
+        assert assembly.part(pid).part_class in ("washer", "screw") and "would hit" in why
 
 
 def test_the_default_cell_has_the_generic_rack() -> None:

@@ -248,7 +248,7 @@ def _mates(assembly: Assembly, geo: dict[str, Shape], vise: ViseConfig) -> dict[
             obstacles=done + _vise_boxes(vise, offset, jaws),
             slender=host is not None and float(size.max()) >= SLENDER * float(size.min()),
         )
-        done = [*done, (pid, shape.lo, shape.hi)]
+        done = [*done, *((pid, lo, hi) for lo, hi in shape.boxes())]
     return out
 
 

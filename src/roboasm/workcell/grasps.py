@@ -8,7 +8,9 @@ its narrowest horizontal extent (the other one if that fails). The fingertips go
 the fingers on the part (the grip ``handling`` checks: the fingers span the TCP's z from
 ``-finger_length`` to 0) and clear of everything already assembled when the part goes in: the
 closed fingers, the gripper's body and the wrist over the whole insertion from the approach
-frame, the opened fingers as they back away. Parts already mated, the vise, its jaws and the
+frame, the opened fingers as they back away. Parts already mated are the boxes of their convex
+collision pieces (what the simulation collides; the whole bounding box where the design folder has
+none: an angle bracket's box would fill the space over its flange), the vise, its jaws and the
 table are boxes; the built-in planner's habit of holding a slender part near its trailing end is
 taken into account.
 """
@@ -36,8 +38,10 @@ __all__ = [
     "Rest",
     "Shape",
     "box_corners",
+    "finger_size",
     "plan_grasp",
     "pose_spec",
+    "release_opening",
     "shapes",
     "standoff",
     "tray_zones",
@@ -79,6 +83,12 @@ class Shape:
     local: tuple[Mat, Mat]
     round_axis: Mat | None = None
     from_mesh: bool = False
+    pieces: tuple[tuple[Mat, Mat], ...] = ()
+    """Boxes (assembly frame) of its convex collision pieces, where the design folder has them."""
+
+    def boxes(self) -> list[tuple[Mat, Mat]]:
+        """The part as boxes in the assembly frame: its collision pieces', else its bounding box."""
+        return list(self.pieces) or [(self.lo, self.hi)]
 
     def to_part(self, points: Mat) -> Mat:
         """Assembly-frame points in the part's own frame."""
@@ -113,7 +123,27 @@ def _shape(assembly: Assembly, part: Part, folder: Path | None, cache: dict[str,
         local=(moved.min(axis=0), moved.max(axis=0)),
         round_axis=_round_axis(assembly, part, hi - lo),
         from_mesh=mesh is not None,
+        pieces=_piece_boxes(part, folder, cache),
     )
+
+
+def _piece_boxes(
+    part: Part, folder: Path | None, cache: dict[str, Mat | None]
+) -> tuple[tuple[Mat, Mat], ...]:
+    """The boxes (assembly frame) of the part's convex collision pieces; none if any is unreadable."""
+    if folder is None:
+        return ()
+    rotation, origin = part.pose.rotation_matrix(), np.asarray(part.pose.position, dtype=float)
+    out = []
+    for piece in part.collision:
+        if piece not in cache:
+            cache[piece] = _vertices(folder / piece)
+        found = cache[piece]
+        if found is None:  # a piece missing: the whole bounding box stands for the part
+            return ()
+        points = found @ rotation.T + origin
+        out.append((points.min(axis=0), points.max(axis=0)))
+    return tuple(out)
 
 
 def _vertices(path: Path) -> Mat | None:
@@ -194,13 +224,13 @@ def plan_grasp(shape: Shape, rest: Rest, gripper: GripperConfig, mate: Mate) -> 
     tilted = rest.tilt @ shape.rotation  # part frame -> tray frame (before the yaw)
     local = box_corners(*shape.local) @ tilted.T
     across = [0, 1] if np.ptp(local[:, 0]) <= np.ptp(local[:, 1]) else [1, 0]
-    why = ""
+    why: list[str] = []
     for k in across:
         found = _grasp_across(shape, tilted, k, gripper, mate)
         if isinstance(found, Grasp):
             return found
-        why = why or found
-    return why
+        why += [found] if found not in why else []
+    return "; turned a quarter, ".join(why)
 
 
 def _axes(tilted: Mat, k: int) -> Mat:
@@ -260,21 +290,42 @@ def _planner_shift(shape: Shape, g: Mat, mate: Mate) -> Mat:
     return np.asarray(-(length / 2 - END_MARGIN) * axis)
 
 
-def _elements(width: float, gripper: GripperConfig) -> list[tuple[Mat, float, float, bool]]:
-    """The tool as boxes: (lateral rectangle, u from, u to, swept along the insertion)."""
+def finger_size(gripper: GripperConfig) -> tuple[float, float]:
+    """A finger's thickness along the closing direction and its width across it (m).
+
+    The same for every tool, as the scene models the fingers (``scene._tool``: 10 x 20 mm).
+    """
+    del gripper
+    return FINGER, 2 * FINGER
+
+
+def release_opening(gripper: GripperConfig, width: float) -> float:
+    """How far apart the fingers stand once they let go of a part ``width`` across (m).
+
+    ``handling.release`` opens them fully, whatever they held.
+    """
+    del width
+    return gripper.stroke
+
+
+def _elements(width: float, gripper: GripperConfig) -> list[tuple[Mat, float, float, bool, str]]:
+    """The tool as boxes: (lateral rectangle, u from, u to, swept along the insertion, what it is)."""
     fl, tcp = gripper.finger_length, float(np.linalg.norm(gripper.tcp.position))
     bx, by = gripper.body[0] / 2, gripper.body[1] / 2
-    open_x = gripper.stroke / 2
-    out: list[tuple[Mat, float, float, bool]] = []
+    open_x = release_opening(gripper, width) / 2
+    thick, half_y = finger_size(gripper)[0], finger_size(gripper)[1] / 2
+    out: list[tuple[Mat, float, float, bool, str]] = []
     for side in (-1, 1):
-        closed = sorted((side * width / 2, side * (width / 2 + FINGER)))
-        opened = sorted((side * open_x, side * (open_x + FINGER)))
-        out.append((np.array([closed[0], -FINGER, closed[1], FINGER]), -fl, 0.0, True))
-        out.append((np.array([opened[0], -FINGER, opened[1], FINGER]), -fl - _RETREAT, 0.0, False))
-    out.append((np.array([-bx, -by, bx, by]), -tcp, -(fl - 0.005), True))
-    out.append((np.array([-bx, -by, bx, by]), -tcp - _RETREAT, -(fl - 0.005), False))
+        closed = sorted((side * width / 2, side * (width / 2 + thick)))
+        opened = sorted((side * open_x, side * (open_x + thick)))
+        out.append((np.array([closed[0], -half_y, closed[1], half_y]), -fl, 0.0, True, "fingers"))
+        out.append(
+            (np.array([opened[0], -half_y, opened[1], half_y]), -fl - _RETREAT, 0.0, False, "opened fingers")
+        )
+    out.append((np.array([-bx, -by, bx, by]), -tcp, -(fl - 0.005), True, "body"))
+    out.append((np.array([-bx, -by, bx, by]), -tcp - _RETREAT, -(fl - 0.005), False, "body"))
     w = _WRIST[0]
-    out.append((np.array([-w, -w, w, w]), -tcp - _WRIST[1], -tcp, True))
+    out.append((np.array([-w, -w, w, w]), -tcp - _WRIST[1], -tcp, True, "wrist"))
     return out
 
 
@@ -311,16 +362,23 @@ def _depth(
         return f"it is too thin for the fingers of {gripper.name} ({height * 1e3:.1f} mm)"
     banned: list[tuple[float, float, str]] = []
     obstacles = _obstacle_boxes(shape, g, mate)
-    for rect, a, b, swept in _elements(width, gripper):
+    for rect, a, b, swept, what in _elements(width, gripper):
         for name, lo, hi, moving in obstacles:
             if moving != swept or not _overlaps(rect, lo - tcp, hi - tcp):
                 continue
-            banned.append((lo[2] - b - _CLEAR - shift_u, hi[2] - a + _CLEAR - shift_u, name))
+            banned.append((lo[2] - b - _CLEAR - shift_u, hi[2] - a + _CLEAR - shift_u, f"{what}\0{name}"))
     want = top + min(0.5 * height, 0.6 * (gripper.finger_length - 0.005), 0.03)
     best = _nearest_free(low, high, banned, want)
     if best is None:
-        blocking = sorted({n for a, b, n in banned if a < high and b > low})
-        return f"the fingers of {gripper.name} would hit {', '.join(blocking)} at its mate"
+        hits: dict[str, set[str]] = {}
+        for a, b, tag in banned:
+            if a < high and b > low:
+                what, name = tag.split("\0")
+                hits.setdefault(what, set()).add(name)
+        said = [f"{what} {', '.join(sorted(names))}" for what, names in hits.items()]
+        first = next(iter(hits))
+        said[0] = f"the {first} of {gripper.name} would hit {', '.join(sorted(hits[first]))}"
+        return f"{'; its '.join(said)} at its mate"
     return best
 
 
@@ -355,7 +413,8 @@ def tray_zones(
     k = 0 if abs(float((tilted @ grasp.rotation[:, 0])[0])) > 0.5 else 1
     fingers: list[Rect] = []
     bodies: list[tuple[Rect, float]] = []
-    half = np.array([grasp.opening / 2 + FINGER, FINGER]) + _ZONE
+    thick, wide = finger_size(gripper)
+    half = np.array([grasp.opening / 2 + thick, wide / 2]) + _ZONE
     body = np.array(gripper.body[:2]) / 2 + _ZONE
     for origin, tip in zip((grasp.position, grasp.used), grasp.tips, strict=True):
         at = (tilted @ origin)[:2] - centre
