@@ -18,18 +18,19 @@ from roboasm.pipeline.jobs import start_run
 from .conftest import ROOT
 
 
-def test_init_reports_what_it_cannot_do(tmp_path: Path) -> None:
-    """Screws and washers on a bracket: init writes the folder and names each problem with its reason."""
-    design = GENERATORS["bracket_screws"](tmp_path / "bracket.step", 1)
-    report = init_design(design.path, tmp_path / "bracket")
-    assert (report.folder / "workcell.toml").is_file() and (report.folder / "reachability.txt").is_file()
-    lines = "\n".join(report.lines())
-    for part, why in report.unholdable.items():
-        assert f"no gripper can hold {part}: {why}" in lines
-    assert "next: roboasm run" not in lines or not report.unholdable
+def test_the_users_cell_and_what_it_cannot_hold(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """With the truck's cell (no small gripper, no screwdriver) the washers and screws are named, with why."""
+    design = GENERATORS["dowel_plate"](tmp_path / "plate.step", 2)
+    truck_cell = ROOT / "examples" / "skateboard_truck" / "workcell.toml"
+    main(["init", str(design.path), "--out", str(tmp_path / "plate"), "--workcell", str(truck_cell)])
+    err = capsys.readouterr().err
+    assert "no gripper can hold" in err and "pin" in err
+    assert "next: roboasm run" not in err
+    cell = (tmp_path / "plate" / "workcell.toml").read_text()
+    assert "kingpin_gripper" in cell and "small_gripper" not in cell
 
 
-@pytest.mark.parametrize("kind", ["dowel_plate"])
+@pytest.mark.parametrize("kind", ["dowel_plate", "bracket_screws"])
 def test_init_then_run_assembles_a_new_design(kind: str, tmp_path: Path) -> None:
     write: Callable[[Path, int], GeneratedDesign] = GENERATORS[kind]
     design = write(tmp_path / f"{kind}.step", 1)

@@ -123,6 +123,13 @@ class GripperConfig(_Strict):
     holds: HoldSpec
     ratcheting: bool = Field(default=False, description="Can run nuts down bolts.")
     finger_length: Positive = Field(default=0.05, description="Fingers reach this far behind the TCP (m).")
+    finger_size: tuple[Positive, Positive] = Field(
+        default=(0.01, 0.02),
+        description="A finger's thickness along the closing direction and width across (m).",
+    )
+    release_room: Positive | None = Field(
+        default=None, description="On release each finger backs off this far (m); None: open fully."
+    )
     body: tuple[Positive, Positive, Positive] = (0.08, 0.08, 0.12)
 
 

@@ -291,21 +291,17 @@ def _planner_shift(shape: Shape, g: Mat, mate: Mate) -> Mat:
 
 
 def finger_size(gripper: GripperConfig) -> tuple[float, float]:
-    """A finger's thickness along the closing direction and its width across it (m).
-
-    The same for every tool, as the scene models the fingers (``scene._tool``: 10 x 20 mm).
-    """
-    del gripper
-    return FINGER, 2 * FINGER
+    """A finger's thickness along the closing direction and its width across it (m), as configured."""
+    return gripper.finger_size
 
 
 def release_opening(gripper: GripperConfig, width: float) -> float:
     """How far apart the fingers stand once they let go of a part ``width`` across (m).
 
-    ``handling.release`` opens them fully, whatever they held.
+    ``handling.release`` backs each finger off by the tool's ``release_room`` (else opens fully).
     """
-    del width
-    return gripper.stroke
+    room = gripper.release_room
+    return gripper.stroke if room is None else min(gripper.stroke, width + 2 * room)
 
 
 def _elements(width: float, gripper: GripperConfig) -> list[tuple[Mat, float, float, bool, str]]:

@@ -36,7 +36,6 @@ THREAD_START = 0.02
 """A nut within this distance (m) of its seat, on its bolt's axis, has a started thread."""
 
 Mat = NDArray[np.float64]
-_FINGER_HALF_Y = 0.01
 
 
 @dataclass(frozen=True)
@@ -116,8 +115,8 @@ class Handler:
         between = lo[0] >= -opening / 2 - 1e-4 and hi[0] <= opening / 2 + 1e-4
         # the fingers span TCP z from -finger_length (palm) to 0 (tips), |y| <= their half width
         reaches = (
-            lo[1] <= _FINGER_HALF_Y
-            and hi[1] >= -_FINGER_HALF_Y
+            lo[1] <= spec.finger_size[1] / 2
+            and hi[1] >= -spec.finger_size[1] / 2
             and lo[2] <= 0.0
             and hi[2] >= -spec.finger_length
         )
@@ -141,7 +140,11 @@ class Handler:
         tool = self._tool(robot)
         part = self.holding(tool)
         state = self.sim.cell.state
-        fingers = dict(state.fingers) | {tool: self.sim.layout.config.gripper(tool).stroke}
+        spec = self.sim.layout.config.gripper(tool)
+        held = part is not None or tool in state.gripping
+        room = spec.release_room
+        opening = min(spec.stroke, state.fingers[tool] + 2 * room) if held and room else spec.stroke
+        fingers = dict(state.fingers) | {tool: opening}
         if part is None:
             gripping = {t: p for t, p in state.gripping.items() if t != tool}
             self.sim.cell.apply(state.model_copy(update={"fingers": fingers, "gripping": gripping}))

@@ -230,8 +230,8 @@ def _tool(world: ET.Element, tool: GripperConfig, pose: Pose) -> None:
         _box(
             finger,
             f"{tool_body(tool.name)}/finger{tag}",
-            (side * 0.005, 0, 0),
-            (0.01, 0.02, tool.finger_length),
+            (side * tool.finger_size[0] / 2, 0, 0),
+            (tool.finger_size[0], tool.finger_size[1], tool.finger_length),
             "0.2 0.2 0.2 1",
         )
 
