@@ -30,10 +30,10 @@ def test_the_users_cell_and_what_it_cannot_hold(tmp_path: Path, capsys: pytest.C
     assert "kingpin_gripper" in cell and "small_gripper" not in cell
 
 
-@pytest.mark.parametrize("kind", ["dowel_plate", "bracket_screws"])
-def test_init_then_run_assembles_a_new_design(kind: str, tmp_path: Path) -> None:
+@pytest.mark.parametrize(("kind", "seed"), [("dowel_plate", 1), ("bracket_screws", 0), ("bracket_screws", 1)])
+def test_init_then_run_assembles_a_new_design(kind: str, seed: int, tmp_path: Path) -> None:
     write: Callable[[Path, int], GeneratedDesign] = GENERATORS[kind]
-    design = write(tmp_path / f"{kind}.step", 1)
+    design = write(tmp_path / f"{kind}.step", seed)
     report = init_design(design.path, tmp_path / kind)
     folder = report.folder
     assert report.parts == design.part_count and not report.unholdable and not report.problems, report.lines()

@@ -349,9 +349,11 @@ class _Index:
         self.objects, self.geom_object = _objects(model)
         self.object_id = {name: k for k, name in enumerate(self.objects)}
         self.design_contacts: dict[str, set[str]] = {}
-        for c in layout.assembly.contacts:
-            self.design_contacts.setdefault(c.a, set()).add(c.b)
-            self.design_contacts.setdefault(c.b, set()).add(c.a)
+        pairs = {(c.a, c.b) for c in layout.assembly.contacts}
+        pairs |= _overlapping_at_design(model, layout, self.part_qpos, self.objects, self.geom_object)
+        for a, b in pairs:
+            self.design_contacts.setdefault(a, set()).add(b)
+            self.design_contacts.setdefault(b, set()).add(a)
 
     def geoms_of(self, prefixes: Sequence[str]) -> NDArray[np.bool_]:
         """Mask of the geoms whose object is named ``p`` or starts with ``p`` for any prefix."""
@@ -400,3 +402,30 @@ def _tz(z: float) -> Mat:
     m = np.eye(4)
     m[2, 3] = z
     return m
+
+
+def _overlapping_at_design(
+    model: Any, layout: Layout, part_qpos: dict[str, int], objects: list[str], geom_object: NDArray[np.int64]
+) -> set[tuple[str, str]]:
+    """Part pairs whose convex pieces overlap with every part at its design pose.
+
+    Convex pieces approximate the parts (a bore's pieces may reach into the clearance around a
+    shank), so two parts designed to fit can overlap there; such pairs may touch like design contacts.
+    """
+    import mujoco
+
+    data = mujoco.MjData(model)
+    quat = np.empty(4)
+    for part, adr in part_qpos.items():
+        m = layout.part_mate[part].matrix()
+        data.qpos[adr : adr + 3] = m[:3, 3]
+        mujoco.mju_mat2Quat(quat, m[:3, :3].ravel())
+        data.qpos[adr + 3 : adr + 7] = quat
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_collision(model, data)
+    out = set()
+    for k in range(data.ncon):
+        a, b = (objects[geom_object[g]] for g in data.contact.geom[k])
+        if a != b and a.startswith("part/") and b.startswith("part/") and data.contact.dist[k] < 0:
+            out.add((a[5:], b[5:]))
+    return out

@@ -289,10 +289,8 @@ class _Checker:
     def _mate_contacts(self, part: str) -> frozenset[frozenset[str]]:
         """Contacts a part at its mate pose may make: its design neighbours, the vise for the base."""
         me = f"part/{part}"
-        contacts = self.layout.assembly.contacts
-        pairs = {
-            frozenset((me, f"part/{c.b if c.a == part else c.a}")) for c in contacts if part in (c.a, c.b)
-        }
+        neighbours = self.sim.cell._index.design_contacts.get(part, set())  # incl. piece overlaps
+        pairs = {frozenset((me, f"part/{n}")) for n in neighbours}
         if part == self.layout.assembly.base_part:
             pairs.add(frozenset((me, "vise")))
         return frozenset(pairs)
