@@ -6,20 +6,14 @@ from functools import cache
 from importlib import resources
 from typing import Any
 
+from roboasm.templating import strict_environment
+
 __all__ = ["render", "template_names"]
 
 
 @cache
 def _environment() -> Any:
-    import jinja2
-
-    folder = resources.files("roboasm.agents").joinpath("prompts")
-    return jinja2.Environment(
-        loader=jinja2.FunctionLoader(lambda name: folder.joinpath(name).read_text(encoding="utf-8")),
-        undefined=jinja2.StrictUndefined,
-        keep_trailing_newline=True,
-        autoescape=False,
-    )
+    return strict_environment("roboasm.agents", "prompts")
 
 
 def template_names() -> list[str]:

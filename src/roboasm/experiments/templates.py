@@ -3,25 +3,16 @@
 from __future__ import annotations
 
 from functools import cache
-from importlib import resources
 from typing import Any
+
+from roboasm.templating import strict_environment
 
 __all__ = ["render"]
 
 
 @cache
 def _environment() -> Any:
-    import jinja2
-
-    folder = resources.files("roboasm.experiments").joinpath("prompts")
-    env = jinja2.Environment(
-        loader=jinja2.FunctionLoader(lambda name: folder.joinpath(name).read_text(encoding="utf-8")),
-        undefined=jinja2.StrictUndefined,
-        keep_trailing_newline=True,
-        autoescape=False,
-    )
-    env.filters["py"] = repr
-    return env
+    return strict_environment("roboasm.experiments", "prompts", filters={"py": repr})
 
 
 def render(name: str, **values: Any) -> str:

@@ -23,6 +23,7 @@ from urllib.parse import quote
 from roboasm.llm.pricing import price_of
 from roboasm.pipeline.records import AttemptRecord, RunRecord, StepRecord
 from roboasm.planner import NOTICE
+from roboasm.templating import strict_environment
 from roboasm.types import Subtask
 
 __all__ = [
@@ -262,20 +263,10 @@ def _pictures_note(pictures: dict[str, Path] | None, error: str) -> str:
 @cache
 def _environment(html: bool) -> Any:
     """The Jinja2 environment of the shipped templates: strict; autoescaped for HTML."""
-    import jinja2
-
-    env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(Path(__file__).with_name("templates")),
-        undefined=jinja2.StrictUndefined,
-        autoescape=html,
-        keep_trailing_newline=True,
-        trim_blocks=True,
-        lstrip_blocks=True,
+    filters = {"md": _md_text, "cell": _md_cell, "fence": _fence}
+    return strict_environment(
+        "roboasm.export", "templates", filters=filters, autoescape=html, trim_blocks=True, lstrip_blocks=True
     )
-    env.filters["md"] = _md_text
-    env.filters["cell"] = _md_cell
-    env.filters["fence"] = _fence
-    return env
 
 
 def _render(html: bool, name: str, view: dict[str, Any]) -> str:

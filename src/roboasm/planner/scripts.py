@@ -8,10 +8,10 @@ from above; a camera that cannot see the part looks from above the part's slot f
 from __future__ import annotations
 
 from functools import cache
-from importlib import resources
 from typing import Any
 
 from roboasm.facts import CellFacts
+from roboasm.templating import strict_environment
 
 __all__ = ["THREAD_START", "script_for"]
 
@@ -27,17 +27,7 @@ VIA = 0.15
 
 @cache
 def _environment() -> Any:
-    import jinja2
-
-    folder = resources.files("roboasm.planner").joinpath("templates")
-    env = jinja2.Environment(
-        loader=jinja2.FunctionLoader(lambda name: folder.joinpath(name).read_text(encoding="utf-8")),
-        undefined=jinja2.StrictUndefined,
-        keep_trailing_newline=True,
-        autoescape=False,
-    )
-    env.filters["py"] = repr
-    return env
+    return strict_environment("roboasm.planner", "templates", filters={"py": repr})
 
 
 def script_for(facts: CellFacts, subtask: dict[str, Any], feedback: list[str]) -> str:
