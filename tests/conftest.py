@@ -63,3 +63,10 @@ def sim(layout):  # type: ignore[no-untyped-def]
     from roboasm.workcell.sim import Simulation
 
     return Simulation(layout)
+
+
+@pytest.fixture
+def sdk_keys(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Dummy API keys, so the real SDK providers start (they talk to the local fake server only)."""
+    monkeypatch.setenv("ANTHROPIC_API_KEY", "test-key")
+    monkeypatch.setenv("OPENAI_API_KEY", "test-key")

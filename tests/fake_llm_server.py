@@ -23,7 +23,7 @@ import threading
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any
 
-__all__ = ["ANTHROPIC_USAGE", "OPENAI_USAGE", "FakeLLM", "wire_messages"]
+__all__ = ["ANTHROPIC_USAGE", "OPENAI_USAGE", "SDK_PROVIDERS", "FakeLLM", "wire_messages"]
 
 OPENAI_USAGE = {
     "prompt_tokens": 11,
@@ -235,3 +235,19 @@ def wire_messages(api: str, body: dict[str, Any]) -> list[tuple[str, str]]:
         out.append((m["role"], text))
     del api
     return out
+
+
+def _openai(server: FakeLLM) -> Any:
+    from roboasm.llm.openai_provider import OpenAIProvider
+
+    return OpenAIProvider("gpt-4o", base_url=server.url, retries=0)
+
+
+def _anthropic(server: FakeLLM) -> Any:
+    from roboasm.llm.anthropic_provider import AnthropicProvider
+
+    return AnthropicProvider("claude-sonnet-4", base_url=server.root, retries=0)
+
+
+SDK_PROVIDERS = {"openai": _openai, "anthropic": _anthropic}
+"""Provider kind -> the real SDK provider pointed at a FakeLLM (needs the ``sdk_keys`` fixture)."""

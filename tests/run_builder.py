@@ -16,7 +16,7 @@ from roboasm.pipeline.agents import make_sga, script_judge
 from roboasm.pipeline.context import build_facts
 from roboasm.pipeline.records import RunRecord, StepRecord
 from roboasm.planner import BuiltinPlanner
-from roboasm.planner.decompose import decompose
+from roboasm.planner.decompose import decompose, numbered
 from roboasm.types import Subtask
 from roboasm.workcell.layout import Layout
 from roboasm.workcell.sim import Simulation
@@ -27,10 +27,7 @@ __all__ = ["build_plan", "build_run"]
 def build_plan(layout: Layout) -> list[Subtask]:
     """The built-in planner's plan for ``layout``, with ids s01, s02, ..."""
     steps = decompose(build_facts(layout.assembly, layout.config))
-    return [
-        Subtask.model_validate({"id": f"s{k:02d}"} | {f: v for f, v in vars(s).items() if v is not None})
-        for k, s in enumerate(steps, start=1)
-    ]
+    return [Subtask.model_validate(d) for d in numbered(steps)]
 
 
 def _marking(judge: Judge, sim: Simulation, marks: list[int]) -> Judge:

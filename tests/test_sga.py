@@ -8,38 +8,27 @@ runner and the verifier accept. The exchange is recorded, and the replay reprodu
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
 from roboasm.agents.sga import ScriptResult
-from roboasm.llm.anthropic_provider import AnthropicProvider
 from roboasm.llm.base import Provider
-from roboasm.llm.openai_provider import OpenAIProvider
 from roboasm.llm.replay import Recorder, Replay
 from roboasm.pipeline.agents import make_sga, script_judge
 from roboasm.pipeline.context import build_facts
 from roboasm.pipeline.sequential import generate_scripts
 from roboasm.planner import BuiltinPlanner
-from roboasm.planner.decompose import decompose
+from roboasm.planner.decompose import decompose, numbered
 from roboasm.planner.scripts import script_for
 from roboasm.types import Behavior, Subtask
 from roboasm.workcell.layout import Layout
 from roboasm.workcell.sim import Simulation
 
-from .fake_llm_server import FakeLLM
+from .fake_llm_server import SDK_PROVIDERS, FakeLLM
 
-PROVIDERS: dict[str, Callable[[FakeLLM], Provider]] = {
-    "openai": lambda server: OpenAIProvider("gpt-4o", base_url=server.url, retries=0),
-    "anthropic": lambda server: AnthropicProvider("claude-sonnet-4", base_url=server.root, retries=0),
-}
-
-
-@pytest.fixture(autouse=True)
-def _keys(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("ANTHROPIC_API_KEY", "test-key")
-    monkeypatch.setenv("OPENAI_API_KEY", "test-key")
+PROVIDERS = SDK_PROVIDERS
+pytestmark = pytest.mark.usefixtures("sdk_keys")
 
 
 def _code(body: str) -> str:
@@ -49,10 +38,7 @@ def _code(body: str) -> str:
 def _kingpin_pick(layout: Layout) -> tuple[Simulation, Subtask]:
     """A cell where the kingpin's gripper is mounted (by the built-in planner's ChangeTool), and the Pick."""
     steps = decompose(build_facts(layout.assembly, layout.config))
-    plan = [
-        Subtask.model_validate({"id": f"s{k:02d}"} | {f: v for f, v in vars(s).items() if v is not None})
-        for k, s in enumerate(steps[:2], start=1)
-    ]
+    plan = [Subtask.model_validate(d) for d in numbered(steps[:2])]
     assert plan[0].behavior == Behavior.CHANGE_TOOL and plan[1].behavior == Behavior.PICK
     sim = Simulation(layout)
     done = generate_scripts(sim, build_facts(layout.assembly, layout.config), plan[:1], BuiltinPlanner())

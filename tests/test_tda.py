@@ -7,23 +7,19 @@ error, then a sound plan, which is verified; the history keeps the paper's three
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from roboasm.cli import main
-from roboasm.llm.anthropic_provider import AnthropicProvider
-from roboasm.llm.base import Provider
-from roboasm.llm.openai_provider import OpenAIProvider
 from roboasm.pipeline.context import build_facts
 from roboasm.pipeline.plan import decompose_task
-from roboasm.planner.decompose import decompose
+from roboasm.planner.decompose import decompose, numbered
 from roboasm.workcell.layout import Layout
 
 from .conftest import TRUCK
-from .fake_llm_server import FakeLLM
+from .fake_llm_server import SDK_PROVIDERS, FakeLLM
 
 TASK = "Assemble the skateboard truck"
 
@@ -31,10 +27,7 @@ TASK = "Assemble the skateboard truck"
 def truck_plan(layout: Layout) -> list[dict[str, Any]]:
     """A sound plan for the truck, as a model would write it."""
     steps = decompose(build_facts(layout.assembly, layout.config))
-    return [
-        {"id": f"s{k:02d}"} | {f: v for f, v in vars(s).items() if v is not None}
-        for k, s in enumerate(steps, 1)
-    ]
+    return numbered(steps)
 
 
 def _reply(steps: list[dict[str, Any]]) -> str:
@@ -50,16 +43,8 @@ def _axle_too_early(steps: list[dict[str, Any]], axle: str) -> list[dict[str, An
     return [s | {"id": f"s{k:02d}"} for k, s in enumerate(moved, 1)]
 
 
-PROVIDERS: dict[str, Callable[[FakeLLM], Provider]] = {
-    "openai": lambda server: OpenAIProvider("gpt-4o", base_url=server.url, retries=0),
-    "anthropic": lambda server: AnthropicProvider("claude-sonnet-4", base_url=server.root, retries=0),
-}
-
-
-@pytest.fixture(autouse=True)
-def _keys(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("ANTHROPIC_API_KEY", "test-key")
-    monkeypatch.setenv("OPENAI_API_KEY", "test-key")
+PROVIDERS = SDK_PROVIDERS
+pytestmark = pytest.mark.usefixtures("sdk_keys")
 
 
 @pytest.mark.parametrize("kind", sorted(PROVIDERS))

@@ -122,7 +122,7 @@ class AssemblyOutcomes(list[StepOutcome]):
 
 def experiment_plan(facts: CellFacts) -> list[tuple[str, str, list[Subtask]]]:
     """The paper's steps as (paper title, our description, subtasks) from the built-in decomposition."""
-    from roboasm.planner.decompose import decompose
+    from roboasm.planner.decompose import decompose, numbered
 
     if len(facts.parts) < 2 or facts.parts[1].host != facts.base_part:
         raise InputError(
@@ -130,10 +130,7 @@ def experiment_plan(facts: CellFacts) -> list[tuple[str, str, list[Subtask]]]:
         )
     base, second = facts.part(facts.base_part), facts.parts[1]
     steps = decompose(facts)
-    plan = [
-        Subtask(id=f"s{k:02d}", **{f: v for f, v in vars(s).items() if v is not None})
-        for k, s in enumerate(steps, start=1)
-    ]
+    plan = [Subtask.model_validate(d) for d in numbered(steps)]
     pick = _index(plan, Behavior.PICK, base.id)
     clamp = _index(plan, Behavior.CLAMP, base.id)
     release = _index(plan, Behavior.RELEASE, second.id)

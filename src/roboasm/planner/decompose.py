@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from roboasm.facts import CellFacts, PartFact, ToolFact
 
-__all__ = ["NEAR", "Step", "decompose"]
+__all__ = ["NEAR", "Step", "decompose", "numbered"]
 
 NEAR = 0.25
 """Robots this much farther (m, in the table plane) from a tool's rack slot than the closest still count."""
@@ -48,6 +48,14 @@ def decompose(facts: CellFacts) -> list[Step]:
         steps += _part_steps(facts, part, robot, tool)
     steps += [Step("Home", f"{r.name} returns to its home pose", robot=r.name) for r in facts.robots]
     return steps
+
+
+def numbered(steps: list[Step]) -> list[dict[str, str]]:
+    """The steps as the agents' JSON objects, with ids s01, s02, ... (fields that do not apply left out)."""
+    return [
+        {"id": f"s{k:02d}"} | {f: v for f, v in vars(step).items() if v is not None}
+        for k, step in enumerate(steps, start=1)
+    ]
 
 
 def choose_tool(facts: CellFacts, part: PartFact) -> ToolFact:

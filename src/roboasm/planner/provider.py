@@ -13,7 +13,7 @@ from typing import Any
 
 from roboasm.facts import CellFacts, facts_from_text
 from roboasm.llm.base import Message, ProviderError, Reply, Usage
-from roboasm.planner.decompose import decompose
+from roboasm.planner.decompose import decompose, numbered
 from roboasm.planner.questions import answer_question
 from roboasm.planner.scripts import script_for
 
@@ -69,10 +69,7 @@ def _loads(text: str) -> Any:
 
 
 def _plan_reply(facts: CellFacts) -> str:
-    steps = [
-        {"id": f"s{k:02d}"} | {f: v for f, v in vars(step).items() if v is not None}
-        for k, step in enumerate(decompose(facts), start=1)
-    ]
+    steps = numbered(decompose(facts))
     return f"Plan by the {NOTICE}.\n```json\n{json.dumps(steps, indent=1)}\n```\n"
 
 
