@@ -24,6 +24,7 @@ __all__ = [
     "CylinderFit",
     "boxes_overlap",
     "common_volume",
+    "cylindrical_faces",
     "find_bores",
     "find_cylinder_fits",
     "place",
@@ -111,6 +112,12 @@ class _Cyl:
     outward: bool
     span: tuple[float, float]
     sweep: float = 2 * math.pi
+
+
+def cylindrical_faces(shape: Any) -> list[_Cyl]:
+    """Cylindrical faces of ``shape``: axis, point, radius, ``outward`` (material inside: a pin, not a
+    bore), axial span and sweep (mm, rad)."""
+    return _cylinders(shape)
 
 
 def _cylinders(shape: Any) -> list[_Cyl]:

@@ -14,7 +14,7 @@ import re
 from roboasm.design.folder import DescriptionEntry
 from roboasm.design.materials import DENSITIES
 
-__all__ = ["RULES", "guess_entry", "words"]
+__all__ = ["RULES", "guess_entry", "material_for", "words"]
 
 RULES: tuple[tuple[tuple[str, ...], str, str], ...] = (
     (("hex", "head", "screw"), "screw", "hex head screw"),
@@ -69,7 +69,7 @@ def guess_entry(name: str) -> DescriptionEntry:
             if rank > best:
                 best, part_class, description = rank, klass, text
     return DescriptionEntry(
-        description=description, part_class=part_class, material=_material(name, part_class), guess=True
+        description=description, part_class=part_class, material=material_for(name, part_class), guess=True
     )
 
 
@@ -78,7 +78,8 @@ def _fallback(name: str) -> str:
     return text or "part"
 
 
-def _material(name: str, part_class: str) -> str:
+def material_for(name: str, part_class: str) -> str:
+    """The material named in ``name`` (whole words), else the usual one of ``part_class``."""
     lowered = f" {' '.join(words(name))} "
     for material in sorted(DENSITIES, key=len, reverse=True):
         if f" {material} " in lowered:

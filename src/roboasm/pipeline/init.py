@@ -22,6 +22,7 @@ from roboasm.errors import CadError, InputError, RoboasmError
 
 if TYPE_CHECKING:
     from roboasm.design.model import Assembly
+    from roboasm.design.raw import RawPart
     from roboasm.workcell.config import WorkcellConfig
 
 __all__ = ["InitReport", "init_design"]
@@ -45,8 +46,8 @@ class InitReport:
         """The summary printed on stderr."""
         out = [
             f"design folder: {self.folder}",
-            f"parts: {self.parts} ({self.guessed} descriptions guessed from CAD names: confirm them in "
-            "descriptions.yaml)",
+            f"parts: {self.parts} ({self.guessed} descriptions guessed from CAD names or shapes: "
+            "confirm them in descriptions.yaml)",
             "sequence: derived by disassembly" if self.derived_sequence else "sequence: from the CAD file",
         ]
         out += [f"warning: {w}" for w in self.warnings]
@@ -71,7 +72,7 @@ def init_design(source: Path, out: Path | None = None, workcell: Path | None = N
         )
     folder = out or Path(_slug(source.stem))
     _prepare(folder, source)
-    guessed = _write_sidecars(folder, source, [p.name for p in raw.parts])
+    guessed = _write_sidecars(folder, source, raw.parts)
     return _extract_and_equip(folder, workcell, guessed)
 
 
@@ -89,9 +90,7 @@ def _prepare(folder: Path, source: Path) -> None:
         shutil.copyfile(source, folder / source.name)
 
 
-def _write_sidecars(folder: Path, source: Path, names: list[str]) -> int:
-    from roboasm.design.guess import guess_entry
-
+def _write_sidecars(folder: Path, source: Path, parts: list[RawPart]) -> int:
     name = _slug(source.stem)
     design = {
         "name": name,
@@ -100,19 +99,28 @@ def _write_sidecars(folder: Path, source: Path, names: list[str]) -> int:
         "collision": "fast",
     }
     (folder / "design.toml").write_text(tomli_w.dumps(design), encoding="utf-8")
-    entries = {}
-    for part in dict.fromkeys(names):
-        e = guess_entry(part)
-        entries[part] = {
-            "description": e.description,
-            "class": e.part_class,
-            "material": e.material,
-            "guess": True,
-        }
-    header = "# Guessed from the CAD names by roboasm init: confirm each entry, then set guess: false.\n"
+    entries = {part.name: _guess(part) for part in parts}
+    header = (
+        "# Guessed by roboasm init from the CAD names or, where a name says nothing, from the shape:\n"
+        "# confirm each entry, then set guess: false.\n"
+    )
     text = yaml.safe_dump(entries, sort_keys=False, allow_unicode=True)
     (folder / "descriptions.yaml").write_text(header + text, encoding="utf-8")
     return len(entries)
+
+
+def _guess(part: RawPart) -> dict[str, object]:
+    """The name's guess; where the name names no known kind of part, the shape's."""
+    from roboasm.design.guess import guess_entry, material_for
+    from roboasm.design.shape_guess import guess_from_shape
+
+    e = guess_entry(part.name)
+    text, klass, material = e.description, e.part_class, e.material
+    shaped = guess_from_shape(part.shape) if klass == "part" and part.shape is not None else None
+    if shaped is not None:
+        text, klass = shaped.description, shaped.part_class
+        material = material_for(part.name, klass)
+    return {"description": text, "class": klass, "material": material, "guess": True}
 
 
 def _extract_and_equip(folder: Path, workcell: Path | None, guessed: int) -> InitReport:
