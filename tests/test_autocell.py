@@ -51,7 +51,7 @@ def synthetic(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A one-station plate/bolt/washer/nut design (random names), the bolt fixed on its head."""
     folder = tmp_path_factory.mktemp("synthetic") / "design"
     folder.mkdir()
-    design = write_synthetic(folder / "syn.step", 4, seed=5)
+    design = write_synthetic(folder / "syn.step", 4, seed=5, bolts_from_below=True)
     bolt = f"{design.names['bolt']}-1"
     (folder / "design.toml").write_text(f'name = "synthetic"\ncad = "syn.step"\nbase_part = "{bolt}"\n')
     assembly, _, _ = write_meshes(extract_design(folder))
@@ -140,7 +140,7 @@ def test_a_boxy_base_part_is_clamped_by_jaws() -> None:
 
 
 def test_bolts_from_below_are_reported_and_hang_in_a_pocket(tmp_path: Path) -> None:
-    design = write_synthetic(tmp_path / "nine.step", 9, seed=1)
+    design = write_synthetic(tmp_path / "nine.step", 9, seed=1, bolts_from_below=True)
     assembly = extract_design(design.path).assembly
     cell = auto_workcell(assembly)
     bolts = [p.id for p in assembly.parts if p.name.startswith(design.names["bolt"])]
