@@ -11,6 +11,7 @@ import yaml
 
 from roboasm.cli import main
 from roboasm.design.generators import GENERATORS, GeneratedDesign
+from roboasm.design.synthetic import write_synthetic
 from roboasm.pipeline.budget import RunOptions
 from roboasm.pipeline.init import init_design
 from roboasm.pipeline.jobs import start_run
@@ -30,7 +31,10 @@ def test_the_users_cell_and_what_it_cannot_hold(tmp_path: Path, capsys: pytest.C
     assert "kingpin_gripper" in cell and "small_gripper" not in cell
 
 
-@pytest.mark.parametrize(("kind", "seed"), [("dowel_plate", 1), ("bracket_screws", 0), ("bracket_screws", 1)])
+@pytest.mark.parametrize(
+    ("kind", "seed"),
+    [("dowel_plate", 1), ("bracket_screws", 0), ("bracket_screws", 1), ("shaft_wheels", 0)],
+)
 def test_init_then_run_assembles_a_new_design(kind: str, seed: int, tmp_path: Path) -> None:
     write: Callable[[Path, int], GeneratedDesign] = GENERATORS[kind]
     design = write(tmp_path / f"{kind}.step", seed)
@@ -50,7 +54,7 @@ def test_the_cli_prints_the_next_command(tmp_path: Path, capsys: pytest.CaptureF
     design = GENERATORS["dowel_plate"](tmp_path / "plate.step", 0)
     main(["init", str(design.path), "--out", str(tmp_path / "plate")])
     err = capsys.readouterr().err
-    assert "reachability:" in err and "descriptions guessed from CAD names" in err
+    assert "reachability:" in err and "descriptions guessed from CAD names or shapes" in err
     assert f"next: roboasm run {tmp_path / 'plate'}" in err
 
 
@@ -83,3 +87,19 @@ def test_an_existing_design_folder_is_not_overwritten(
             ]
         )
     assert stop.value.code == 2 and "already holds a design" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_random_names_are_guessed_by_shape_and_assembled(tmp_path: Path) -> None:
+    """A synthetic plate with pins and bolt-washer-nut sets whose CAD names say nothing at all."""
+    design = write_synthetic(tmp_path / "syn.step", 10, seed=2)
+    report = init_design(design.path, tmp_path / "syn")
+    assert report.parts == 10 and not report.unholdable and not report.problems, report.lines()
+    descriptions = yaml.safe_load((report.folder / "descriptions.yaml").read_text())
+    by_kind = {kind: descriptions[f"{design.names[kind]}-1"]["class"] for kind in ("bolt", "washer", "nut")}
+    assert by_kind == {"bolt": "bolt", "washer": "washer", "nut": "nut"}
+    outcome = start_run(report.folder, "Assemble it", "builtin", tmp_path / "run", RunOptions(pictures=False))
+    assert outcome.ok, outcome.record.stop_reason
+    behaviors = [s.behavior for s in outcome.record.plan]
+    # 2 nuts run down; 2 bolts, 2 washers and 3 pins inserted; the plate placed in the vise
+    assert (behaviors.count("Fasten"), behaviors.count("Insert"), behaviors.count("Place")) == (2, 7, 1)

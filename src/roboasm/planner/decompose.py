@@ -3,7 +3,8 @@
 Rules, in assembly-sequence order: for each part choose the tool (one that holds its class, its
 mass and its width; a ratcheting one if it runs down a thread), then the robot (the one that has
 that tool mounted, else, of the robots nearest its rack slot, the one whose mounted tool is needed
-again latest); then ChangeTool if
+again latest; a part that goes in sideways is fetched by a robot on the side it comes from, and a
+robot holding the tool another needs changes to a free one first); then ChangeTool if
 needed, Pick, Move to the part's approach frame, Insert / Fasten / Place, Release; Clamp after the
 base part; Home for every robot at the end. No design, part or tool name appears here: everything
 comes from the facts the prompt carries.
@@ -20,6 +21,8 @@ __all__ = ["NEAR", "Step", "decompose", "numbered"]
 
 NEAR = 0.25
 """Robots this much farther (m, in the table plane) from a tool's rack slot than the closest still count."""
+_SIDEWAYS = 0.7
+"""An insertion axis whose horizontal part is at least this long goes in sideways."""
 
 
 @dataclass(frozen=True)
@@ -41,7 +44,9 @@ def decompose(facts: CellFacts) -> list[Step]:
     mounted = {r.name: r.mounted for r in facts.robots}
     steps: list[Step] = []
     for k, (part, tool) in enumerate(zip(facts.parts, tools, strict=True)):
-        robot = _choose_robot(facts, mounted, tool, [t.name for t in tools[k + 1 :]])
+        later = [t.name for t in tools[k + 1 :]]
+        robot = _choose_robot(facts, mounted, tool, later, _on_the_approach_side(facts, part))
+        steps += _hand_over(facts, mounted, tool, robot, later)
         if mounted[robot] != tool.name:
             steps.append(Step("ChangeTool", f"{robot} mounts {tool.title}", robot=robot, tool=tool.name))
             mounted[robot] = tool.name
@@ -69,18 +74,59 @@ def choose_tool(facts: CellFacts, part: PartFact) -> ToolFact:
     return fits[0]
 
 
-def _choose_robot(facts: CellFacts, mounted: dict[str, str | None], tool: ToolFact, later: list[str]) -> str:
-    """Who has ``tool`` already; else, of the robots near its rack slot, whose tool is needed latest."""
-    for robot, name in mounted.items():
-        if name == tool.name:
+def _choose_robot(
+    facts: CellFacts, mounted: dict[str, str | None], tool: ToolFact, later: list[str], side: list[str]
+) -> str:
+    """Of the robots on the approach's ``side``: who has ``tool`` already; else, of those near its rack
+    slot, whose tool is needed latest."""
+    for robot in side:
+        if mounted[robot] == tool.name:
             return robot
-    near = _near_the_rack_slot(facts, tool)
+    near = [r for r in _near_the_rack_slot(facts, tool) if r in side] or side
 
     def next_use(robot: str) -> int:
         name = mounted[robot]
         return later.index(name) if name in later else len(later) + (1 if name is None else 0)
 
     return max(near, key=next_use)
+
+
+def _on_the_approach_side(facts: CellFacts, part: PartFact) -> list[str]:
+    """For a part that goes in sideways, the robots on the side it comes from (within ``NEAR`` of the
+    farthest that way): reaching across the fixture to the far side meets the other robot. All
+    robots for a part that goes in from above."""
+    axis = part.insert_axis
+    if axis is None or math.hypot(axis[0], axis[1]) < _SIDEWAYS:
+        return [r.name for r in facts.robots]
+    away = {r.name: -(r.base_position[0] * axis[0] + r.base_position[1] * axis[1]) for r in facts.robots}
+    best = max(away.values())
+    return [name for name, d in away.items() if d >= best - NEAR]
+
+
+def _hand_over(
+    facts: CellFacts, mounted: dict[str, str | None], tool: ToolFact, robot: str, later: list[str]
+) -> list[Step]:
+    """If another robot has ``tool`` mounted, it first changes to a free tool: the one it needs soonest,
+    else the one nearest to it in the rack."""
+    holder = next((r for r, name in mounted.items() if name == tool.name and r != robot), None)
+    if holder is None:
+        return []
+    base = next(r.base_position for r in facts.robots if r.name == holder)
+
+    def rank(t: ToolFact) -> tuple[int, float]:
+        slot = t.rack_position or base
+        return later.index(t.name) if t.name in later else len(later), math.dist(base[:2], slot[:2])
+
+    spare = min((t for t in facts.tools if t.name not in mounted.values()), key=rank)
+    mounted[holder] = spare.name
+    return [
+        Step(
+            "ChangeTool",
+            f"{holder} mounts {spare.title}, freeing {tool.title}",
+            robot=holder,
+            tool=spare.name,
+        )
+    ]
 
 
 def _near_the_rack_slot(facts: CellFacts, tool: ToolFact) -> list[str]:

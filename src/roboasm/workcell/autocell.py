@@ -6,7 +6,8 @@ what is design-specific; slots and grasps the cell already has are kept.
 
 * Vise: the base part stands in its assembly orientation, its lowest point on the vise top, so the
   assembly frame is the world's turned about nothing; ``jaws`` close on a boxy base part, a
-  ``chuck`` holds anything else from below; a pocket takes parts that hang below the base part.
+  ``chuck`` holds anything else from below; a pocket takes parts that hang below the base part, a
+  riser lifts it where parts beside it would come lower than the jaws' top (wheels beside a block).
 * Grasps: every (part, gripper) pair where the gripper holds the class, the mass and the width
   gets a grasp frame (:mod:`roboasm.workcell.grasps`); parts nobody can hold are ``unholdable``.
 * Kit: one slot per part, each in a stable rest, packed into the tray (:mod:`roboasm.workcell.kitting`),
@@ -15,6 +16,7 @@ what is design-specific; slots and grasps the cell already has are kept.
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
@@ -44,6 +46,8 @@ _JAW_ROOM = 0.04
 """The open jaws stand this much wider than the part they clamp (room for the fingers, m)."""
 _MAX_JAW_OPENING = 0.25
 _BOXY = 0.5
+_RISER_CLEAR = 0.01
+"""Parts beside the base part clear the jaws' top by this much, on a riser if need be (m)."""
 """A base part filling this fraction of its box (and standing on its face) is clamped by jaws."""
 
 
@@ -133,12 +137,15 @@ def _vise(assembly: Assembly, geo: dict[str, Shape], vise: ViseConfig, warnings:
     centre = (base.lo + base.hi) / 2
     offset = np.array([centre[0], centre[1], base.lo[2]])  # the vise top's centre, assembly frame
     others = [s for pid, s in geo.items() if pid != base.part.id]
-    pose = pose_spec(base.rotation, base.origin - offset)
     pocket = _pocket(base, others, offset, warnings)
+    riser = _riser(base, _sideways(assembly, others), offset, vise.size) if pocket is None else None
+    if riser is not None:
+        offset[2] -= riser[2]
+    pose = pose_spec(base.rotation, base.origin - offset)
     size = np.array(vise.size, dtype=float)
     if pocket is not None:
         size = np.maximum(size, [pocket[0] + 0.04, pocket[1] + 0.04, pocket[2] + 0.02])
-    jaws = _jaw_width(base, others, offset)
+    jaws = _jaw_width(base, others, offset) if riser is None else None
     if jaws is not None:
         clamp, opening = "jaws", jaws + _JAW_ROOM
     else:
@@ -153,6 +160,7 @@ def _vise(assembly: Assembly, geo: dict[str, Shape], vise: ViseConfig, warnings:
             "clamp": clamp,
             "jaw_opening": round(opening, 4),
             "pocket": pocket,
+            "riser": riser,
             "size": (round(size[0], 4), round(size[1], 4), round(size[2], 4)),
         }
     )
@@ -177,6 +185,35 @@ def _pocket(
             "it would not rest on the vise"
         )
     return (px, py, round(depth, 4))
+
+
+def _sideways(assembly: Assembly, shapes: list[Shape]) -> list[Shape]:
+    """The parts that go in sideways (their insertion mostly horizontal): they sweep across the vise."""
+    steps = {s.part: s.direction for s in assembly.sequence}
+    return [s for s in shapes if (d := steps.get(s.part.id)) is not None and abs(d[2]) < 0.7]
+
+
+def _riser(
+    base: Shape, others: list[Shape], offset: Mat, vise: tuple[float, float, float]
+) -> tuple[float, float, float] | None:
+    """A block under the base part if parts going in sideways over the vise top, beside the base part,
+    come lower than the jaws' top plus a margin (wheels on a shaft just above the base's foot): its
+    footprint the base's, less 2 mm a side."""
+    lo, hi = base.lo[:2] - 1e-3, base.hi[:2] + 1e-3
+    top_lo, top_hi = offset[:2] - np.array(vise[:2]) / 2, offset[:2] + np.array(vise[:2]) / 2
+    beside = [
+        s
+        for s in others
+        if (np.any(s.lo[:2] < lo) or np.any(s.hi[:2] > hi))
+        and np.all(s.lo[:2] < top_hi)
+        and np.all(s.hi[:2] > top_lo)
+    ]
+    low = min((float(s.lo[2]) for s in beside), default=math.inf)
+    need = offset[2] + _JAW[2] + _RISER_CLEAR - low
+    if need <= 0:
+        return None
+    fx, fy = (float(v) - 0.004 for v in base.hi[:2] - base.lo[:2])
+    return (round(fx, 4), round(fy, 4), round(float(math.ceil(need * 200) / 200), 4))  # 5 mm steps
 
 
 def _jaw_width(base: Shape, others: list[Shape], offset: Mat) -> float | None:
@@ -219,6 +256,9 @@ def _vise_boxes(vise: ViseConfig, offset: Mat, opening: float) -> list[tuple[str
     for side in (-1, 1):
         x = sorted((side * opening / 2, side * (opening / 2 + _JAW[0])))
         boxes.append(("the vise's jaws", (x[0], -_JAW[1], 0.0), (x[1], _JAW[1], _JAW[2])))
+    if vise.riser is not None:
+        rx, ry, rz = vise.riser
+        boxes.append(("the vise's riser", (-rx / 2, -ry / 2, 0.0), (rx / 2, ry / 2, rz)))
     return [
         (n, offset + np.asarray(lo, dtype=float), offset + np.asarray(hi, dtype=float)) for n, lo, hi in boxes
     ]
@@ -228,7 +268,8 @@ def _vise_boxes(vise: ViseConfig, offset: Mat, opening: float) -> list[tuple[str
 def _mates(assembly: Assembly, geo: dict[str, Shape], vise: ViseConfig) -> dict[str, Mate]:
     """For each part in assembly order: its insertion and what is already there when it goes in."""
     base = geo[assembly.base_part]
-    offset = np.array([(base.lo[0] + base.hi[0]) / 2, (base.lo[1] + base.hi[1]) / 2, base.lo[2]])
+    raised = vise.riser[2] if vise.riser is not None else 0.0
+    offset = np.array([(base.lo[0] + base.hi[0]) / 2, (base.lo[1] + base.hi[1]) / 2, base.lo[2] - raised])
     closed = (
         min(vise.jaw_opening, float(base.hi[0] - base.lo[0])) if vise.clamp == "jaws" else vise.jaw_opening
     )

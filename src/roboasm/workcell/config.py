@@ -170,6 +170,11 @@ class ViseConfig(_Strict):
     pocket: tuple[Positive, Positive, Positive] | None = Field(
         default=None, description="A square pocket (x, y, depth) in the vise top that holds the base part."
     )
+    riser: tuple[Positive, Positive, Positive] | None = Field(
+        default=None,
+        description="A block (x, y, height) on the vise top that the base part stands on, so that parts "
+        "beside it clear the vise and its jaws (``base_part_pose``, from the vise top, includes its height).",
+    )
 
 
 class GraspConfig(_Strict):

@@ -110,6 +110,9 @@ def _fixtures(world: ET.Element, layout: Layout) -> None:
     vise = _placed(world, "body", cfg.vise.pose.pose(), name="vise")
     vx, vy, vz = cfg.vise.size
     _vise_body(vise, (vx, vy, vz), cfg.vise.pocket)
+    if cfg.vise.riser is not None:
+        rx, ry, rz = cfg.vise.riser
+        _box(vise, "vise/riser", (0, 0, vz + rz / 2), (rx, ry, rz), _FIXTURE["vise"])
     for side in (-1, 1):
         jaw = ET.SubElement(
             vise,
