@@ -338,11 +338,19 @@ def experiment(name: str, design: Path, llm: str | None, trials: int, out: Path 
 @click.argument("cases", type=click.Path(path_type=Path))
 @click.option("--out", type=click.Path(path_type=Path), default=Path("runs/eval"), show_default=True)
 @click.option("--workers", type=click.IntRange(1, 64), default=2, show_default=True, help="Local processes.")
-def eval_command(cases: Path, out: Path, workers: int) -> None:
+@click.option(
+    "--ray",
+    "ray_address",
+    metavar="ADDRESS",
+    default=None,
+    help="Run the trials on this Ray cluster, e.g. auto or ray://host:10001 (needs roboasm[ray]). "
+    "Default: a local process pool.",
+)
+def eval_command(cases: Path, out: Path, workers: int, ray_address: str | None) -> None:
     """Run a CASES file (design, task) x providers x trials and report success, pass@k, tokens, cost, time."""
     from roboasm.experiments.evaluate import load_cases, run_eval
 
-    result = run_eval(load_cases(cases), out, workers=workers)
+    result = run_eval(load_cases(cases), out, workers=workers, ray_address=ray_address)
     for line in result.lines():
         click.echo(line)
     for path in result.save(out):

@@ -1,28 +1,37 @@
-"""``roboasm eval CASES``: (design, task) cases x providers x trials, run locally in a process pool.
+"""``roboasm eval CASES``: (design, task) cases x providers x trials, in a local process pool or on Ray.
 
 Each trial is a whole ``roboasm run`` in its own run folder (so every trial keeps its store and
 report). Reported per case and provider: assemblies verified, subtasks verified, pass@k (the
 unbiased estimator over the trials), attempts per verified subtask, model calls, tokens, cost and
 wall time; written as CSV, JSON and Markdown, and a bar chart (PNG).
+
+With ``ray_address`` (``roboasm eval --ray ADDRESS``, the optional extra ``roboasm[ray]``) the
+trials are Ray tasks of one CPU each on an existing cluster; the results are the same as locally,
+in the same order. The Ray workers write the run folders under ``out`` themselves: on a cluster of
+several machines ``out`` (and the design folders) must be on a filesystem all of them share, and
+every node needs roboasm installed.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import logging
 import math
+import os
+import socket
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeAlias
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from roboasm.errors import InputError
+from roboasm.errors import InputError, RoboasmError
 
-__all__ = ["Case", "EvalFile", "EvalResult", "TrialResult", "load_cases", "pass_at_k", "run_eval"]
+__all__ = ["Case", "EvalFile", "EvalResult", "Job", "TrialResult", "load_cases", "pass_at_k", "run_eval"]
 
 
 class Case(BaseModel):
@@ -83,7 +92,13 @@ def load_cases(path: Path) -> EvalFile:
         ) from None
 
 
-def _trial(job: tuple[Case, str, int, str, int]) -> TrialResult:
+Job: TypeAlias = tuple[Case, str, int, str, int]
+"""One trial: the case, the provider, the trial number, its run folder and the attempts per subtask."""
+
+_RAY_HINT = "a running cluster's address: auto, HOST:PORT or ray://HOST:10001"
+
+
+def _trial(job: Job) -> TrialResult:
     """Run one trial (in a worker process)."""
     from roboasm.pipeline.budget import RunOptions
     from roboasm.pipeline.jobs import start_run
@@ -121,10 +136,11 @@ def pass_at_k(n: int, c: int, k: int) -> float:
 
 @dataclass(frozen=True)
 class EvalResult:
-    """Every trial and the summary rows."""
+    """Every trial and the summary rows (and the process id that ran each trial, which is not saved)."""
 
     trials: list[TrialResult]
     rows: list[dict[str, Any]]
+    pids: list[int] = field(default_factory=list)
 
     def lines(self) -> list[str]:
         """The summary as a Markdown table."""
@@ -148,23 +164,94 @@ class EvalResult:
         ]
 
 
-def run_eval(spec: EvalFile, out: Path, *, workers: int = 2) -> EvalResult:
-    """Run every (case, provider, trial) in a local process pool; trials' run folders go under ``out``."""
+def run_eval(spec: EvalFile, out: Path, *, workers: int = 2, ray_address: str | None = None) -> EvalResult:
+    """Run every (case, provider, trial); trials' run folders go under ``out``.
+
+    Locally in a pool of ``workers`` processes, or, with ``ray_address``, as Ray tasks on that cluster
+    (an existing connection of this process is reused; the cluster is never shut down).
+    """
     jobs = [
         (
-            case,
+            _absolute(case),
             provider,
             t,
-            str(out / "runs" / f"c{k:02d}" / _safe(provider) / f"t{t:02d}"),
+            str(out.absolute() / "runs" / f"c{k:02d}" / _safe(provider) / f"t{t:02d}"),
             spec.max_attempts,
         )
         for k, case in enumerate(spec.cases, 1)
         for provider in spec.providers
         for t in range(1, spec.trials + 1)
     ]
+    done = _in_pool(jobs, workers) if ray_address is None else _on_ray(jobs, ray_address)
+    trials = [t for t, _ in done]
+    return EvalResult(trials, _summary(trials), pids=[pid for _, pid in done])
+
+
+def _absolute(case: Case) -> Case:
+    """The case with its design as an absolute path (Ray workers do not start in our folder), same name."""
+    return case.model_copy(
+        update={"name": case.name or case.design, "design": str(Path(case.design).absolute())}
+    )
+
+
+def _pid_trial(job: Job) -> tuple[TrialResult, int]:
+    """Run one trial; also say which process ran it."""
+    return _trial(job), os.getpid()
+
+
+def _in_pool(jobs: list[Job], workers: int) -> list[tuple[TrialResult, int]]:
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        trials = list(pool.map(_trial, jobs))
-    return EvalResult(trials, _summary(trials))
+        return list(pool.map(_pid_trial, jobs))
+
+
+def _on_ray(jobs: list[Job], address: str) -> list[tuple[TrialResult, int]]:
+    """Each trial a Ray task of one CPU (no retries, as locally); results in job order."""
+    ray = _ray(address)
+    task = ray.remote(num_cpus=1, max_retries=0)(_pid_trial)
+    refs = [task.remote(job) for job in jobs]
+    try:
+        done: list[tuple[TrialResult, int]] = ray.get(refs)
+    except KeyboardInterrupt:  # do not leave our trials running on the cluster
+        for ref in refs:
+            ray.cancel(ref, force=True)
+        raise
+    except ray.exceptions.RayTaskError as exc:  # a trial raised: ours as our one line, else as is
+        raise (exc.cause if isinstance(exc.cause, RoboasmError) else exc) from None
+    except ray.exceptions.RayError as exc:  # the cluster failed (a worker or node died, ...)
+        raise RoboasmError(f"Ray cluster at {address}: {_first_line(exc)}") from None
+    return done
+
+
+def _ray(address: str) -> Any:
+    """The ``ray`` module, connected to the cluster at ``address`` unless this process already is."""
+    try:
+        import ray
+    except ImportError:
+        raise InputError("Ray is not installed", f"--ray {address}", "pip install 'roboasm[ray]'") from None
+    if not ray.is_initialized():
+        _reachable(address)
+        try:
+            ray.init(
+                address=address, ignore_reinit_error=True, log_to_driver=False, logging_level=logging.WARNING
+            )
+        except (ConnectionError, RuntimeError, ValueError) as exc:
+            raise InputError(f"cannot connect to Ray: {_first_line(exc)}", address, _RAY_HINT) from None
+    return ray
+
+
+def _reachable(address: str, timeout: float = 5.0) -> None:
+    """Fail fast on a HOST:PORT nobody listens on (Ray itself retries for minutes)."""
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit():
+        return  # "auto" or a malformed address: Ray's own message says more
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout).close()
+    except OSError as exc:
+        raise InputError(f"cannot reach a Ray cluster: {exc.strerror or exc}", address, _RAY_HINT) from None
+
+
+def _first_line(exc: BaseException) -> str:
+    return (str(exc).strip().splitlines() or [type(exc).__name__])[0]
 
 
 def _safe(text: str) -> str:
