@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from roboasm.workcell.layout import Layout, load_layout
-from roboasm.workcell.reach import END_MARGIN, SLENDER, ReachReport, reachability
+from roboasm.workcell.reach import ReachReport, reachability
 
 TRUCK = Path(__file__).resolve().parents[1] / "examples" / "skateboard_truck"
 TRAY = "pose = { position = [0.0, 0.32, 0.0] }"
@@ -81,9 +81,6 @@ def test_the_report_is_fast_and_serialises(report: ReachReport) -> None:
 
 
 def test_the_slender_axle_is_held_near_its_trailing_end_like_the_planner(report: ReachReport) -> None:
-    from roboasm.planner import scripts
-
-    assert (SLENDER, END_MARGIN) == (scripts.SLENDER, scripts.END_MARGIN)
     axle = [row for row in report.rows if row.part == "part_04"]
     assert axle and all(row.grasp_offset > 0.05 for row in axle)
     assert all(row.grasp_offset == 0.0 for row in report.rows if row.part == "part_03")

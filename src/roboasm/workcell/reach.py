@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from roboasm.api.errors import CollisionError
+from roboasm.planner.scripts import END_MARGIN, SLENDER  # held as the built-in planner holds them
 from roboasm.types import Pose, Vec3
 from roboasm.workcell import kinematics
 from roboasm.workcell.layout import Layout
@@ -35,10 +36,8 @@ from roboasm.workcell.state import Attachment, CellState, ToolPlace
 
 __all__ = [
     "CLEARANCE",
-    "END_MARGIN",
     "MARGIN",
     "OPEN_MARGIN",
-    "SLENDER",
     "Collision",
     "Kind",
     "ReachReport",
@@ -53,11 +52,6 @@ MARGIN = 0.05
 """Reach (m) a suggested move leaves in hand beyond the least that works."""
 OPEN_MARGIN = 0.012
 """The fingers open this much (m) wider than the part before a pick, as the planner's pick does."""
-SLENDER = 4.0
-"""A part this many times longer than thick, inserted into a host, is held near its trailing end
-(the built-in planner's rule, ``roboasm.planner.scripts.SLENDER``)."""
-END_MARGIN = 0.008
-"""How far from its trailing end such a part is held (m; ``roboasm.planner.scripts.END_MARGIN``)."""
 
 Kind = Literal["slot", "above", "vise", "mate", "approach", "rack"]
 Mat = NDArray[np.float64]
