@@ -176,7 +176,7 @@ class Pipeline:
         """Judge replies for one subtask until one passes (None) or attempts run out (the feedback)."""
         job = self._job(subtask, position)
         judge = script_judge(subtask, sim, self.store.folder / "attempts")
-        done = len(self.store.load().steps[position].attempts)
+        done = self.store.attempt_count(subtask.id)
         reply, seconds = self._first(job, subtask)
         for k in range(1, self.options.max_attempts + 1):
             mark, start = len(sim.log), time.monotonic()

@@ -119,6 +119,11 @@ class RunStore:
         """Mark a subtask failed (no attempt got it right)."""
         self._db.execute("UPDATE steps SET status = 'failed' WHERE position = ?", (position,))
 
+    def attempt_count(self, step: str) -> int:
+        """How many replies were judged for ``step`` (without loading the run)."""
+        row = self._db.execute("SELECT COUNT(*) FROM attempts WHERE step = ?", (step,)).fetchone()
+        return int(row[0])
+
     def reset_from(self, position: int) -> None:
         """Make this subtask and every later one pending again (a rollback or a replaced script)."""
         self._db.execute(
