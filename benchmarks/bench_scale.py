@@ -2,8 +2,8 @@
 
 For N = 10, 20, 50, 100 (or ``--sizes``): a seeded synthetic plate with pins and bolt-washer-nut
 sets and random names (``roboasm.design.synthetic``) is made into a design folder by ``roboasm
-init``, then ``roboasm run`` assembles it with the built-in planner (pictures off). Printed per N:
-init and run seconds, subtasks, and seconds per part, so the growth is visible.
+init``, then ``roboasm run`` assembles it with the built-in planner (pictures off, no call
+limit). Printed per N: init and run seconds, subtasks, and seconds per part, so the growth shows.
 
 Run: ``.venv/bin/python benchmarks/bench_scale.py [--sizes 10 20 50 100] [--seed 0]``.
 """
@@ -27,7 +27,9 @@ def _one(n: int, seed: int, work: Path) -> str:
     made = write_synthetic(work / f"scale{n}.step", n, seed=seed)
     report = init_design(made.path, work / f"scale{n}")
     t1 = time.perf_counter()
-    outcome = start_run(report.folder, "Assemble it", "builtin", work / f"run{n}", RunOptions(pictures=False))
+    outcome = start_run(
+        report.folder, "Assemble it", "builtin", work / f"run{n}", RunOptions(pictures=False, max_calls=None)
+    )
     t2 = time.perf_counter()
     steps = len(outcome.record.plan)
     per_part = (t2 - t0) / n

@@ -48,7 +48,7 @@ _SYLLABLES = (
     "gar",
 )
 _PITCH = 30.0
-_MAX_ROWS = 4
+_MAX_COLS = 4
 _PLATE_T = 10.0
 _BOLT_R, _BOLT_L = 3.0, 20.0
 _HEAD_AF, _HEAD_H = 9.0, 3.0
@@ -77,9 +77,11 @@ def _word(rng: Random) -> str:
 
 
 def _grid(stations: int) -> tuple[int, int]:
-    """Columns and rows: at most 4 rows, so the plate stays 120 mm wide for the plate gripper."""
-    rows = max(1, min(_MAX_ROWS, math.ceil(math.sqrt(stations))))
-    return max(1, math.ceil(stations / rows)), rows
+    """Columns (along x) and rows (along y): at most 4 columns, so the plate stays 120 mm wide for the
+    plate gripper and grows along y, where both robots of the default cell (bases along x) reach
+    every station alike."""
+    cols = max(1, min(_MAX_COLS, math.ceil(math.sqrt(stations))))
+    return cols, max(1, math.ceil(stations / cols))
 
 
 def _kinds(n_parts: int, rng: Random) -> list[str]:

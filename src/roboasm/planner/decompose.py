@@ -4,7 +4,7 @@ Rules, in assembly-sequence order: for each part choose the tool (one that holds
 mass and its width; a ratcheting one if it runs down a thread), then the robot (the one that has
 that tool mounted, else, of the robots nearest its rack slot, the one whose mounted tool is needed
 again latest; a part that goes in sideways is fetched by a robot on the side it comes from, and a
-robot holding the tool another needs changes to a free one first); then ChangeTool if
+robot holding the tool another needs changes to a free one on its side of the rack first); then ChangeTool if
 needed, Pick, Move to the part's approach frame, Insert / Fasten / Place, Release; Clamp after the
 base part; Home for every robot at the end. No design, part or tool name appears here: everything
 comes from the facts the prompt carries.
@@ -106,16 +106,17 @@ def _on_the_approach_side(facts: CellFacts, part: PartFact) -> list[str]:
 def _hand_over(
     facts: CellFacts, mounted: dict[str, str | None], tool: ToolFact, robot: str, later: list[str]
 ) -> list[Step]:
-    """If another robot has ``tool`` mounted, it first changes to a free tool: the one it needs soonest,
-    else the one nearest to it in the rack."""
+    """If another robot has ``tool`` mounted, it first changes to a free tool on its side of the rack:
+    the one it needs soonest, else the nearest."""
     holder = next((r for r, name in mounted.items() if name == tool.name and r != robot), None)
     if holder is None:
         return []
     base = next(r.base_position for r in facts.robots if r.name == holder)
 
-    def rank(t: ToolFact) -> tuple[int, float]:
+    def rank(t: ToolFact) -> tuple[bool, int, float]:
         slot = t.rack_position or base
-        return later.index(t.name) if t.name in later else len(later), math.dist(base[:2], slot[:2])
+        soon = later.index(t.name) if t.name in later else len(later)
+        return holder not in _near_the_rack_slot(facts, t), soon, math.dist(base[:2], slot[:2])
 
     spare = min((t for t in facts.tools if t.name not in mounted.values()), key=rank)
     mounted[holder] = spare.name

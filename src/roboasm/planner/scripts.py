@@ -1,8 +1,9 @@
 """The built-in planner's scripts: one template per behavior, filled from the subtask and the facts.
 
 Feedback changes the next attempt deterministically: a collision with another robot (or an arm or
-tool colliding with a tool) parks the other robots first; any other collision toggles coming in
-from above; a camera that cannot see the part looks from above the part's slot first.
+tool colliding with a tool) parks the other robots first, and a second one sends a move through
+the robot's home pose; any other collision toggles coming in from above; a camera that cannot see
+the part looks from above the part's slot first.
 """
 
 from __future__ import annotations
@@ -43,9 +44,11 @@ def _options(facts: CellFacts, subtask: dict[str, Any], feedback: list[str]) -> 
     robot = subtask.get("robot")
     others = [r.name for r in facts.robots if r.name != robot]
     collided = [f for f in feedback if "collision" in f.lower()]
-    with_robot = any(o in f or _between_machines(f) for f in collided for o in others)
+    hits = [f for f in collided if _between_machines(f) or any(o in f for o in others)]
+    with_robot = bool(hits)
     return {
         "park": with_robot,
+        "home_first": len(hits) >= 2,
         "via": VIA if _from_above(facts, subtask) != bool(collided and not with_robot) else 0,
         "look": VIA if any("DetectionError" in f for f in feedback) else 0,
         "camera": _camera(facts, robot),

@@ -149,7 +149,8 @@ def _vise(assembly: Assembly, geo: dict[str, Shape], vise: ViseConfig, warnings:
     if jaws is not None:
         clamp, opening = "jaws", jaws + _JAW_ROOM
     else:
-        clamp, opening = "chuck", max(vise.jaw_opening, _clear_opening(geo.values(), offset))
+        room = float(base.hi[0] - base.lo[0]) + 2 * _JAW_ROOM  # the base part's gripper lets go in between
+        clamp, opening = "chuck", max(vise.jaw_opening, _clear_opening(geo.values(), offset), room)
     size[0] = max(size[0], opening + 2 * _JAW[0] + 0.02)
     for s in others:
         if s.lo[2] < offset[2] - size[2] - 1e-4:
