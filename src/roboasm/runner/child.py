@@ -134,10 +134,12 @@ def main(argv: list[str]) -> int:
     with open(script, encoding="utf-8") as handle:
         source = handle.read()
     namespace: dict[str, Any] = {"__name__": "generated_script"}
+    reserve = [bytearray(1 << 20)]
     try:
         exec(compile(source, script, "exec"), namespace)
         namespace["main"](Remote(channel, 0, "Workcell"))
     except BaseException as exc:  # report everything; the parent judges
+        reserve.clear()  # room to report a MemoryError in
         channel.tell(
             {
                 "raised": {

@@ -293,6 +293,11 @@ class _Session:
             return self.result(
                 "limit", f"the script was killed by the system (exit {code}: a CPU, memory or process limit)"
             )
+        if self.verdict is None and b"MemoryError" in self.buffers["err"]:
+            return self.result(
+                "limit",
+                f"the script ran out of its {self.limits.memory_mb} MB of memory and could not report",
+            )
         if self.verdict is None:
             return self.result("crashed", f"the script's process ended without reporting (exit code {code})")
         if "raised" in self.verdict:
