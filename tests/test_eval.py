@@ -23,20 +23,27 @@ def test_pass_at_k_is_the_unbiased_estimator() -> None:
     assert pass_at_k(4, 1, 1) == pytest.approx(0.25) and pass_at_k(4, 1, 2) == pytest.approx(0.5)
 
 
+def three_cases(folder: Path, server_url: str, trials: int) -> Path:
+    """``folder/cases.yaml``: the pulley, a renamed copy and the pulley with another task, with the
+    built-in planner and a provider whose server always fails."""
+    renamed_copy(PULLEY, folder / "renamed")
+    cases = {
+        "cases": [
+            {"design": str(PULLEY), "task": "Assemble the pulley block", "name": "pulley"},
+            {"design": str(folder / "renamed"), "task": "Assemble it", "name": "renamed"},
+            {"design": str(PULLEY), "task": "Put the pulley on", "name": "pulley-2"},
+        ],
+        "providers": ["builtin", f"openai-compatible:down@{server_url}"],
+        "trials": trials,
+        "max_attempts": 2,
+    }
+    (folder / "cases.yaml").write_text(json.dumps(cases))
+    return folder / "cases.yaml"
+
+
 def test_three_cases_locally(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    renamed_copy(PULLEY, tmp_path / "renamed")
     with FakeLLM([500] * 50) as server:
-        cases = {
-            "cases": [
-                {"design": str(PULLEY), "task": "Assemble the pulley block", "name": "pulley"},
-                {"design": str(tmp_path / "renamed"), "task": "Assemble it", "name": "renamed"},
-                {"design": str(PULLEY), "task": "Put the pulley on", "name": "pulley-2"},
-            ],
-            "providers": ["builtin", f"openai-compatible:down@{server.url}"],
-            "trials": 2,
-            "max_attempts": 2,
-        }
-        (tmp_path / "cases.yaml").write_text(json.dumps(cases))
+        three_cases(tmp_path, server.url, trials=2)
         main(["eval", str(tmp_path / "cases.yaml"), "--out", str(tmp_path / "eval"), "--workers", "2"])
     rows = list(csv.DictReader((tmp_path / "eval" / "summary.csv").open()))
     assert len(rows) == 6

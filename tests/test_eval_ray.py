@@ -26,8 +26,7 @@ from roboasm.cli import main
 from roboasm.experiments.evaluate import EvalFile, EvalResult, load_cases, run_eval
 
 from .fake_llm_server import FakeLLM
-from .renamed import renamed_copy
-from .test_eval import PULLEY
+from .test_eval import PULLEY, three_cases
 
 needs_ray = pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="needs the extra roboasm[ray]")
 
@@ -48,21 +47,8 @@ SAME = [  # the same locally and on Ray (not the wall time)
 @pytest.fixture(scope="module")
 def cases(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
     """The three cases of test_eval (one trial each), a working and a failing provider."""
-    folder = tmp_path_factory.mktemp("cases")
-    renamed_copy(PULLEY, folder / "renamed")
     with FakeLLM([500] * 500) as server:
-        spec = {
-            "cases": [
-                {"design": str(PULLEY), "task": "Assemble the pulley block", "name": "pulley"},
-                {"design": str(folder / "renamed"), "task": "Assemble it", "name": "renamed"},
-                {"design": str(PULLEY), "task": "Put the pulley on", "name": "pulley-2"},
-            ],
-            "providers": ["builtin", f"openai-compatible:down@{server.url}"],
-            "trials": 1,
-            "max_attempts": 2,
-        }
-        (folder / "cases.yaml").write_text(json.dumps(spec))
-        yield folder / "cases.yaml"
+        yield three_cases(tmp_path_factory.mktemp("cases"), server.url, trials=1)
 
 
 @pytest.fixture(scope="module")
