@@ -44,6 +44,9 @@ def test_init_then_run_assembles_a_new_design(kind: str, seed: int, tmp_path: Pa
     descriptions = yaml.safe_load((folder / "descriptions.yaml").read_text())
     assert all(entry["guess"] for entry in descriptions.values())
     assert (folder / "reachability.txt").read_text().count("ok") >= design.part_count
+    if kind == "shaft_wheels":  # the wheels pass just above the block's foot: it stands on a riser
+        assert 'clamp = "chuck"' in (folder / "workcell.toml").read_text()
+        assert "riser = [" in (folder / "workcell.toml").read_text()
     outcome = start_run(
         folder, f"Assemble the {kind}", "builtin", tmp_path / "run", RunOptions(pictures=False)
     )
