@@ -26,6 +26,8 @@ from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Compound
 
 from roboasm.design.meshes import MAX_CONVEX_HULLS, MeshFiles, export_meshes
+from roboasm.design.pieces import CUT_VERSION, cut_pieces, features
+from roboasm.design.step_writer import box, cut, cylinder, fuse
 from roboasm.errors import CadError
 
 MANIFEST = Path("collision/manifest.json")
@@ -257,3 +259,172 @@ def test_shape_without_faces_is_a_cad_error(tmp_path: Path) -> None:
 def test_unsafe_keys_are_refused(tmp_path: Path, key: str) -> None:
     with pytest.raises(ValueError, match="safe file stem"):
         export_meshes({key: make_box()}, tmp_path)
+
+
+# --- the fast profile: cut along the part's features --------------------------------------
+
+
+def make_block() -> Any:
+    """The shaft-support block of the shaft_wheels generator: a foot with two mounting holes (r 4.5,
+    along z at y = +-27.5), a body with a through bore (r 5.025 along x at z = 35)."""
+    foot = box((-25, -35, 0), (25, 35, 12))
+    body = fuse(foot, box((-25, -20, 0), (25, 20, 53)))
+    bore = cylinder(5.025, 50, (-25, 0, 35), (1, 0, 0))
+    return cut(body, bore, *(cylinder(4.5, 12, (0, s * 27.5, 0)) for s in (-1, 1)))
+
+
+def make_bracket() -> Any:
+    """An L bracket (flange along x, leg up z, 4 mm thick) with holes along z and along x."""
+    body = fuse(box((0, -20, 0), (40, 20, 4)), box((0, -20, 0), (4, 20, 40)))
+    flange = [cylinder(3.3, 4, (22, s * 10, 0)) for s in (-1, 1)]
+    leg = [cylinder(3.3, 4, (0, s * 10, 22), (1, 0, 0)) for s in (-1, 1)]
+    return cut(body, *flange, *leg)
+
+
+# (start, direction, length, radius) of each hole, mm, in the part's frame
+FAST_HOLES: dict[str, list[tuple[tuple[float, float, float], tuple[float, float, float], float, float]]] = {
+    "block": [((-25, 0, 35), (1, 0, 0), 50, 5.025)]
+    + [((0, s * 27.5, 0), (0, 0, 1), 12, 4.5) for s in (-1, 1)],
+    "bracket": [((22, s * 10, 0), (0, 0, 1), 4, 3.3) for s in (-1, 1)]
+    + [((0, s * 10, 22), (1, 0, 0), 4, 3.3) for s in (-1, 1)],
+    "ring": [((0, 0, 0), (0, 0, 1), 7, 4.0)],
+    "nut": [((0, 0, 0), (0, 0, 1), 6.5, 3.4)],
+}
+FAST_SHAPES = {
+    "block": make_block,
+    "bracket": make_bracket,
+    "ring": make_ring,
+    "nut": make_nut,
+    "box": make_box,
+}
+# pieces' total volume over the part's: the pieces around a bore fill the chords of their arcs
+FAST_VOLUME_RATIO = {"block": 1.01, "bracket": 1.02, "ring": 1.03, "nut": 1.07, "box": 1.0 + 1e-6}
+
+
+@pytest.fixture(scope="module")
+def fast(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, MeshFiles]]:
+    folder = tmp_path_factory.mktemp("fast")
+    return folder, export_meshes({k: make() for k, make in FAST_SHAPES.items()}, folder, profile="fast")
+
+
+def hole_samples(start: Any, direction: Any, length: float, radius: float) -> np.ndarray:
+    """Points (m) on a hole's axis and at 0.6 of its radius around it, along its length."""
+    d = np.asarray(direction, dtype=float)
+    u = np.cross(d, [1.0, 0.0, 0.0] if abs(d[0]) < 0.9 else [0.0, 1.0, 0.0])
+    u /= np.linalg.norm(u)
+    v = np.cross(d, u)
+    points = []
+    for t in np.linspace(0.02, 0.98, 9) * length:
+        centre = np.asarray(start, dtype=float) + t * d
+        points.append(centre)
+        points += [
+            centre + 0.6 * radius * (math.cos(a) * u + math.sin(a) * v) for a in np.arange(16) * math.pi / 8
+        ]
+    return np.array(points) * 1e-3
+
+
+def winding_inside(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
+    """Inside a closed mesh by the generalised winding number (no ray tests: rtree-free)."""
+    a, b, c = (mesh.triangles[None, :, i, :] - points[:, None, :] for i in range(3))
+    la, lb, lc = (np.linalg.norm(x, axis=2) for x in (a, b, c))
+    det = np.einsum("ptj,ptj->pt", a, np.cross(b, c))
+    dots = la * lb * lc + np.einsum("ptj,ptj->pt", a, b) * lc
+    dots += np.einsum("ptj,ptj->pt", a, c) * lb + np.einsum("ptj,ptj->pt", b, c) * la
+    return np.arctan2(det, dots).sum(axis=1) / (2 * math.pi) > 0.5
+
+
+@pytest.mark.parametrize("key", sorted(FAST_HOLES))
+def test_fast_pieces_leave_every_hole_open(fast: tuple[Path, dict[str, MeshFiles]], key: str) -> None:
+    folder, files = fast
+    pieces = [load(folder, rel) for rel in files[key].collision]
+    assert all(is_convex(p, tol=1e-7) for p in pieces)  # float32 STL: 0.1 um
+    for hole in FAST_HOLES[key]:
+        for point in hole_samples(*hole):
+            assert not any(inside_convex(p, point) for p in pieces), (key, hole, point)
+
+
+@pytest.mark.parametrize(("key", "bore_radius"), [("ring", 4.0), ("nut", 3.4)])
+def test_fast_pieces_of_turned_parts_are_eighths_reaching_little_into_the_bore(
+    fast: tuple[Path, dict[str, MeshFiles]], key: str, bore_radius: float
+) -> None:
+    folder, files = fast
+    pieces = [load(folder, rel) for rel in files[key].collision]
+    assert len(pieces) == 8
+    turn = np.arange(32) * math.pi / 16 + 0.05
+    for z in (0.5, 3.2, 6.0):
+        ring = [(0.85 * bore_radius * math.cos(a), 0.85 * bore_radius * math.sin(a), z) for a in turn]
+        assert not any(inside_convex(p, np.array(q) * 1e-3) for p in pieces for q in ring)
+
+
+@pytest.mark.parametrize("key", sorted(FAST_SHAPES))
+def test_fast_pieces_cover_the_part_and_little_else(
+    fast: tuple[Path, dict[str, MeshFiles]], key: str
+) -> None:
+    folder, files = fast
+    mesh = load(folder, files[key].mesh)
+    pieces = [load(folder, rel) for rel in files[key].collision]
+    assert 1 <= len(pieces) <= MAX_CONVEX_HULLS
+    assert 1.0 - 1e-6 <= sum(p.volume for p in pieces) / mesh.volume <= FAST_VOLUME_RATIO[key]
+    rng = np.random.default_rng(0)
+    samples = mesh.bounds[0] + rng.random((600, 3)) * (mesh.bounds[1] - mesh.bounds[0])
+    material = samples[winding_inside(mesh, samples)]
+    assert len(material) > 50
+    for point in material:
+        assert any(inside_convex(p, point, tol=1e-7) for p in pieces), (key, point)
+
+
+def test_fast_profile_is_byte_for_byte_deterministic(
+    fast: tuple[Path, dict[str, MeshFiles]], tmp_path: Path
+) -> None:
+    folder, files = fast
+    again = export_meshes({k: FAST_SHAPES[k]() for k in ("block", "nut")}, tmp_path, profile="fast")
+    assert again == {k: files[k] for k in ("block", "nut")}
+    for entry in again.values():
+        for rel in [entry.mesh, *entry.collision]:
+            assert (tmp_path / rel).read_bytes() == (folder / rel).read_bytes(), rel
+
+
+def test_fast_manifest_records_the_cut_version_and_a_profile_change_recomputes(
+    fast: tuple[Path, dict[str, MeshFiles]], tmp_path: Path
+) -> None:
+    folder = fast[0]
+    parts = json.loads((folder / MANIFEST).read_text())["parts"]
+    assert all(entry["params"]["cut"] == CUT_VERSION for entry in parts.values())
+    assert parts["box"]["convex"] and not parts["block"]["convex"]
+    target = Path(shutil.copytree(folder, tmp_path / "design"))
+    again = export_meshes({"box": make_box()}, target, profile="fine")
+    assert not again["box"].reused
+    assert "cut" not in json.loads((target / MANIFEST).read_text())["parts"]["box"]["params"]
+
+
+def test_fast_synthetic_plate_keeps_pin_holes_and_hex_pockets_open(tmp_path: Path) -> None:
+    from roboasm.design.step_reader import read_step
+    from roboasm.design.synthetic import write_synthetic
+
+    write_synthetic(tmp_path / "s.step", 10, 0)
+    plate = read_step(tmp_path / "s.step").parts[0]
+    files = export_meshes({"plate": plate.shape}, tmp_path / "d", profile="fast")
+    pieces = [load(tmp_path / "d", rel) for rel in files["plate"].collision]
+    bounds = load(tmp_path / "d", files["plate"].mesh).bounds
+    assert np.allclose(bounds * 1e3, [[0, 0, 0], [90, 60, 10]], atol=1e-3)  # 3 x 2 stations, 30 mm pitch
+    for x, y in [(15 + 30 * i, 15 + 30 * j) for j in range(2) for i in range(3)][:5]:
+        opening = np.array([[x, y, z] for z in (7.5, 8.5, 9.5)]) * 1e-3  # in a pin hole or a hex pocket
+        assert not any(inside_convex(p, q) for p in pieces for q in opening), (x, y)
+        assert any(inside_convex(p, np.array([x, y, 1.0]) * 1e-3) for p in pieces)  # floor below
+    assert (
+        1.0 - 1e-6 <= sum(p.volume for p in pieces) / load(tmp_path / "d", files["plate"].mesh).volume < 1.02
+    )
+
+
+def test_cap_merges_over_holes_and_an_oblique_bore_is_not_aligned(caplog: pytest.LogCaptureFixture) -> None:
+    from roboasm.design.meshes import _triangulate
+
+    block = make_block()
+    mesh = _triangulate(block, "block")
+    feats = features(block, mesh)
+    assert feats.aligned and len(feats.voids) > 0
+    with caplog.at_level(logging.WARNING, logger="roboasm.design.pieces"):
+        assert len(cut_pieces(mesh, feats, 4, 4)) <= 4
+    assert any("merging over holes" in r.getMessage() for r in caplog.records)
+    tilted = cut(make_box(), cylinder(2.0, 30.0, (0, 5, 0), (1, 0, 1)))
+    assert not features(tilted, _triangulate(tilted, "tilted")).aligned

@@ -3,9 +3,12 @@
 Shapes are OCP B-reps in each product's own frame in millimetres; files are binary STL in metres
 in that frame: ``meshes/<key>.stl`` (visual) and ``collision/<key>_NN.stl`` (convex pieces for
 MuJoCo, which collides every mesh geom as its convex hull: the hull itself for a convex part,
-else the hulls of a CoACD decomposition). ``collision/manifest.json`` records per key the SHA-256
-of the visual mesh bytes, the decomposition parameters and the outputs: an unchanged key with its
-files present is not decomposed again (CoACD takes seconds), and files of dropped keys are removed.
+else the hulls of a decomposition). Two collision profiles: ``fine`` (CoACD with its defaults, the
+bundled examples) and ``fast`` (cut along the part's own holes and faces, see
+:mod:`roboasm.design.pieces`: milliseconds per part, holes kept open; CoACD only for a part with a
+hole whose axis is not an axis of its frame). ``collision/manifest.json`` records per key the
+SHA-256 of the visual mesh bytes, the decomposition parameters and the outputs: an unchanged key
+with its files present is not decomposed again, and files of dropped keys are removed.
 Deterministic throughout (serial meshing of a fresh copy, sorted welding, seeded CoACD); hulls come
 from MuJoCo's own qhull, and files are rewritten only when their bytes change.
 """
@@ -21,11 +24,12 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib.metadata import version
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from roboasm.design.pieces import CUT_VERSION, Mesh, convex_hull, cut_pieces, features, volume
 from roboasm.errors import CadError
 
 __all__ = [
@@ -34,6 +38,7 @@ __all__ = [
     "CONVEX_TOLERANCE",
     "MANIFEST_NAME",
     "MAX_CONVEX_HULLS",
+    "MAX_CUT_PIECES",
     "MESH_DIR",
     "MeshFiles",
     "export_meshes",
@@ -58,7 +63,16 @@ CONVEX_TOLERANCE = 0.01
 
 MAX_CONVEX_HULLS = 32
 """Cap on CoACD pieces per part (bearings and nuts need 9-11, a wheel with seats hits it):
-MuJoCo's narrow phase runs per overlapping piece pair, so the cap bounds the cost of a contact."""
+MuJoCo's narrow phase runs per overlapping piece pair, so the cap bounds the cost of a contact.
+The ``fast`` profile halves its pieces around holes only while the part stays within it."""
+
+MAX_CUT_PIECES = 160
+"""Cap on the ``fast`` profile's pieces per part, above :data:`MAX_CONVEX_HULLS`: the cut pieces are
+small boxes, so a contact overlaps only the few near it (MuJoCo tests the geom pairs whose bounding
+boxes overlap). A base plate with 51 stations needs 148 to keep every hole open; with all 100 parts
+of that design assembled on it, ``mj_collision`` then takes about 1.3-1.4x as long as with the plate
+as one hull (3.5 ms, 4,000 contacts), and no longer with the parts off the plate. Past the cap,
+neighbours merge regardless."""
 
 _SCALE = 0.001
 _WELD_GRID_MM = 1e-6
@@ -78,16 +92,12 @@ class MeshFiles:
     """True if the convex pieces were still valid and the decomposition was skipped."""
 
 
-class _Mesh(NamedTuple):
-    """Indexed triangle mesh: (n, 3) vertices and (m, 3) outward-wound faces."""
-
-    vertices: NDArray[np.float64]
-    faces: NDArray[np.int64]
+_Mesh = Mesh  # indexed triangle mesh: (n, 3) vertices and (m, 3) outward-wound faces
 
 
 FAST_SEARCH = {"mcts_iterations": 30, "mcts_max_depth": 2, "mcts_nodes": 10, "resolution": 500}
-"""CoACD search settings of the ``fast`` collision profile: about 5x faster on a plate with holes
-(35 s instead of 160 s here), same concavity threshold; ``fine`` uses CoACD's defaults."""
+"""CoACD search settings of the ``fast`` collision profile, for a part the cutting cannot open (a
+hole off the frame axes): about 5x faster than CoACD's defaults, which ``fine`` uses."""
 
 
 def export_meshes(
@@ -102,11 +112,12 @@ def export_meshes(
 
     ``shapes`` maps a product key (a safe file stem) to an OCP ``TopoDS_Shape``. ``seed`` and
     ``threshold`` (CoACD concavity, relative to the part size) go to the decomposition;
-    ``profile`` ``fast`` searches less (:data:`FAST_SEARCH`), ``fine`` uses CoACD's defaults.
+    ``profile`` ``fast`` cuts along the part's features (:mod:`roboasm.design.pieces`, CoACD with
+    :data:`FAST_SEARCH` only where that cannot open a hole), ``fine`` runs CoACD with its defaults.
     Raises ``ValueError`` for an unsafe key and :class:`CadError` for a shape without faces.
     """
     folder = Path(folder)
-    params = _params(seed, threshold) | (FAST_SEARCH if profile == "fast" else {})
+    params = _params(seed, threshold) | (_FAST if profile == "fast" else {})
     old = _read_manifest(folder)
     entries = {key: _export_one(key, shapes[key], folder, params, old.get(key)) for key in shapes}
     _remove_stale(folder, old, entries)
@@ -117,6 +128,9 @@ def export_meshes(
         key: MeshFiles(e["mesh"], list(e["collision"]), reused=e is old.get(key))
         for key, e in entries.items()
     }
+
+
+_FAST = FAST_SEARCH | {"cut": CUT_VERSION, "max_cut_pieces": MAX_CUT_PIECES}
 
 
 def _params(seed: int, threshold: float) -> dict[str, Any]:
@@ -144,7 +158,7 @@ def _export_one(
     if old is not None and _is_current(old, digest, params, folder):
         _log.debug("%s: collision pieces unchanged, decomposition skipped", key)
         return old
-    convex, pieces = _collision_pieces(mesh, params)
+    convex, pieces = _cut(mesh, shape, params) if "cut" in params else _collision_pieces(mesh, params)
     rels = [f"{COLLISION_DIR}/{key}_{i:02d}.stl" for i in range(len(pieces))]
     for rel, piece in zip(rels, pieces, strict=True):
         _write_if_changed(folder / rel, _stl_bytes(piece, _SCALE))
@@ -248,10 +262,21 @@ def _weld(points: NDArray[np.float64], faces: NDArray[np.int64]) -> _Mesh:
     return _Mesh(points[first], welded[keep])
 
 
-def _volume(mesh: _Mesh) -> float:
-    """Signed volume of a closed mesh (divergence theorem), in the mesh's units cubed."""
-    a, b, c = (mesh.vertices[mesh.faces[:, i]] for i in range(3))
-    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+_volume = volume
+_convex_hull = convex_hull
+
+
+def _cut(mesh: _Mesh, shape: Any, params: dict[str, Any]) -> tuple[bool, list[_Mesh]]:
+    """(convex?, pieces in mm) of the ``fast`` profile: cut along the part's features, or CoACD
+    (:func:`_collision_pieces`) if a hole's axis is not a frame axis."""
+    feats = features(shape, mesh)
+    if not feats.aligned:
+        _log.info("a hole off the frame axes: CoACD instead of cutting")
+        return _collision_pieces(mesh, params)
+    pieces = cut_pieces(mesh, feats, params["max_cut_pieces"], params["max_convex_hull"])
+    if not pieces:
+        raise CadError("convex decomposition produced no solid piece")
+    return len(pieces) == 1, pieces
 
 
 def _collision_pieces(mesh: _Mesh, params: dict[str, Any]) -> tuple[bool, list[_Mesh]]:
@@ -281,29 +306,6 @@ def _decompose(mesh: _Mesh, params: dict[str, Any]) -> list[NDArray[np.float64]]
         **{k: params[k] for k in FAST_SEARCH if k in params},
     )
     return [np.asarray(vertices, dtype=np.float64) for vertices, _ in parts]
-
-
-def _convex_hull(points: NDArray[np.float64]) -> _Mesh | None:
-    """Convex hull of ``points`` by MuJoCo's qhull, outward wound; None if flat or degenerate."""
-    import mujoco
-
-    unique = np.unique(points, axis=0)
-    spec = mujoco.MjSpec()
-    spec.add_mesh(name="hull", uservert=unique.ravel().tolist())
-    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname="hull")
-    try:
-        model = spec.compile()
-    except ValueError:
-        return None
-    if model.mesh_vertnum[0] != len(unique):  # faces index our points only if none were merged
-        raise RuntimeError("MuJoCo changed the vertex list of a convex hull")
-    return _compact(unique, np.asarray(model.mesh_face, dtype=np.int64))
-
-
-def _compact(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> _Mesh:
-    """Drop vertices no face uses (interior points of a hull)."""
-    used, inverse = np.unique(faces, return_inverse=True)
-    return _Mesh(vertices[used], inverse.reshape(faces.shape))
 
 
 def _stl_bytes(mesh: _Mesh, scale: float) -> bytes:
