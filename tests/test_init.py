@@ -33,7 +33,13 @@ def test_the_users_cell_and_what_it_cannot_hold(tmp_path: Path, capsys: pytest.C
 
 @pytest.mark.parametrize(
     ("kind", "seed"),
-    [("dowel_plate", 1), ("bracket_screws", 0), ("bracket_screws", 1), ("shaft_wheels", 0)],
+    [
+        ("dowel_plate", 1),
+        ("bracket_screws", 0),
+        ("bracket_screws", 1),
+        ("shaft_wheels", 0),
+        ("shaft_wheels", 2),
+    ],
 )
 def test_init_then_run_assembles_a_new_design(kind: str, seed: int, tmp_path: Path) -> None:
     write: Callable[[Path, int], GeneratedDesign] = GENERATORS[kind]

@@ -49,7 +49,9 @@ def _options(facts: CellFacts, subtask: dict[str, Any], feedback: list[str]) -> 
     return {
         "park": with_robot,
         "home_first": len(hits) >= 2,
+        "collided": bool(collided),
         "via": VIA if _from_above(facts, subtask) != bool(collided and not with_robot) else 0,
+        "along": _along(facts, subtask, collided),
         "look": VIA if any("DetectionError" in f for f in feedback) else 0,
         "camera": _camera(facts, robot),
         "assorted": facts.mode == "assorted",
@@ -66,6 +68,18 @@ def _slender(facts: CellFacts, subtask: dict[str, Any]) -> bool:
         return False
     fact = facts.part(str(part))
     return fact.host is not None and max(fact.size) >= SLENDER * min(fact.size)
+
+
+def _along(facts: CellFacts, subtask: dict[str, Any], collided: list[str]) -> list[float] | None:
+    """After two collisions on the way to a sideways approach, the via point backed off along the
+    insertion axis instead of above (a horizontal tool coming down brings the wrist near the table)."""
+    part = subtask.get("part")
+    if len(collided) < 2 or part is None or not str(subtask.get("target") or "").startswith("approach:"):
+        return None
+    axis = facts.part(str(part)).insert_axis
+    if axis is None or abs(axis[2]) > 0.5:
+        return None
+    return [round(-VIA * float(a), 4) for a in axis]
 
 
 def _from_above(facts: CellFacts, subtask: dict[str, Any]) -> bool:

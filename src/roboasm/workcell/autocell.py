@@ -48,6 +48,10 @@ _MAX_JAW_OPENING = 0.25
 _BOXY = 0.5
 _RISER_CLEAR = 0.01
 """Parts beside the base part clear the jaws' top by this much, on a riser if need be (m)."""
+_SIDEWAYS_HEIGHT = 0.15
+"""Parts going in sideways over the vise do so at least this high above the table (m): lower, the
+gripper round a wheel meets the vise; at 0.2 the arm folds (link3 meets link6) backing away from
+the seat. 0.15 assembles the generated shaft designs of seeds 0-3."""
 """A base part filling this fraction of its box (and standing on its face) is clamped by jaws."""
 
 
@@ -198,8 +202,9 @@ def _riser(
     base: Shape, others: list[Shape], offset: Mat, vise: tuple[float, float, float]
 ) -> tuple[float, float, float] | None:
     """A block under the base part if parts going in sideways over the vise top, beside the base part,
-    come lower than the jaws' top plus a margin (wheels on a shaft just above the base's foot): its
-    footprint the base's, less 2 mm a side."""
+    come lower than the jaws' top plus a margin (wheels on a shaft just above the base's foot); high
+    enough that they then go in at least ``_SIDEWAYS_HEIGHT`` above the table; its footprint the
+    base's, less 2 mm a side."""
     lo, hi = base.lo[:2] - 1e-3, base.hi[:2] + 1e-3
     top_lo, top_hi = offset[:2] - np.array(vise[:2]) / 2, offset[:2] + np.array(vise[:2]) / 2
     beside = [
@@ -209,8 +214,14 @@ def _riser(
         and np.all(s.lo[:2] < top_hi)
         and np.all(s.hi[:2] > top_lo)
     ]
-    low = min((float(s.lo[2]) for s in beside), default=math.inf)
-    need = offset[2] + _JAW[2] + _RISER_CLEAR - low
+    if not beside:
+        return None
+    low = min(float(s.lo[2]) for s in beside)
+    centre = min(float(s.lo[2] + s.hi[2]) / 2 for s in beside)
+    clear = offset[2] + _JAW[2] + _RISER_CLEAR - low
+    if clear <= 0:
+        return None
+    need = max(clear, _SIDEWAYS_HEIGHT - vise[2] - (centre - offset[2]))
     if need <= 0:
         return None
     fx, fy = (float(v) - 0.004 for v in base.hi[:2] - base.lo[:2])
