@@ -112,3 +112,13 @@ def test_random_names_are_guessed_by_shape_and_assembled(tmp_path: Path) -> None
     behaviors = [s.behavior for s in outcome.record.plan]
     # 2 nuts run down; 2 bolts, 2 washers and 3 pins inserted; the plate placed in the vise
     assert (behaviors.count("Fasten"), behaviors.count("Insert"), behaviors.count("Place")) == (2, 7, 1)
+
+
+def test_bolts_from_below_are_a_problem_not_a_next_step(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    design = write_synthetic(tmp_path / "below.step", 4, seed=3, bolts_from_below=True)
+    main(["init", str(design.path), "--out", str(tmp_path / "below")])
+    err = capsys.readouterr().err
+    assert "goes in upward" in err and "not ready: part_" in err and "goes in from below" in err
+    assert "next: roboasm run" not in err

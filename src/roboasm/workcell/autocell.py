@@ -62,6 +62,8 @@ class AutoCell:
     config: WorkcellConfig
     warnings: list[str] = field(default_factory=list)
     unholdable: dict[str, str] = field(default_factory=dict)
+    upward: list[str] = field(default_factory=list)
+    """Parts that go in from below their host: the cell cannot do that step."""
 
 
 def load_default_cell() -> WorkcellConfig:
@@ -93,7 +95,8 @@ def auto_workcell(
             update={"slots": {names.get(k, k): v for k, v in tray.slots.items()}}
         )
     config = WorkcellConfig.model_validate(cell.model_copy(update=update).model_dump())
-    return AutoCell(config, warnings, unholdable)
+    upward = [pid for pid, mate in mates.items() if mate.host is not None and mate.direction[2] > 0.5]
+    return AutoCell(config, warnings, unholdable, upward)
 
 
 def _assign(
@@ -112,7 +115,8 @@ def _assign(
         if mate.host is not None and mate.direction[2] > 0.5:
             warnings.append(
                 f"{_label(geo[pid])} goes in upward, from below {mate.host}: the robots reach the assembly "
-                "from above and from the sides only (choose another base part in design.toml)"
+                "from above and from the sides only (choose another base part in design.toml, or, where "
+                "parts go in from both sides of a plate, pre-assemble one side)"
             )
         slot = slots[pid][1] if pid in slots else None
         rest, grasps, why = _hold(cell, geo[pid], mate, slot=slot, kept=kept)
