@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from roboasm.design.geometry import cylindrical_faces
+from roboasm.design.geometry import cylindrical_faces, shape_props
 
 __all__ = ["ShapeGuess", "guess_from_shape"]
 
@@ -38,7 +38,7 @@ def guess_from_shape(shape: Any) -> ShapeGuess | None:
     outer = [c for c in cyls if c.outward]
     ref = max(outer or [c for c in cyls if not c.outward], key=lambda c: c.radius, default=None)
     if ref is None or (not outer and not _hex(normals, ref.axis)):
-        return _boxy(points, _volume(shape))
+        return _boxy(points, shape_props(shape).volume * 1e9)  # m^3 -> mm^3
     return _turned(points, normals, cyls, ref)
 
 
@@ -50,15 +50,6 @@ def _boxy(points: NDArray[np.float64], volume: float) -> ShapeGuess:
     return (
         ShapeGuess("bracket", "bracket") if volume < 0.4 * thin * mid * big else ShapeGuess("block", "block")
     )
-
-
-def _volume(shape: Any) -> float:
-    from OCP.BRepGProp import BRepGProp
-    from OCP.GProp import GProp_GProps
-
-    props = GProp_GProps()
-    BRepGProp.VolumeProperties_s(shape, props)
-    return float(props.Mass())
 
 
 def _turned(

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from roboasm.design.geometry import place
 from roboasm.design.step_writer import (
     StepAssemblyWriter,
     box,
@@ -104,17 +105,8 @@ def _plate(cols: int, rows: int, kinds: list[str], below: bool) -> Any:
             tools.append(cylinder(_BOLT_R + _FIT, _PLATE_T, (x, y, 0)))
         else:
             pocket = hex_prism(_HEAD_AF + 2 * _FIT, _HEAD_H, z0=_PLATE_T - _HEAD_H)
-            tools.append(_moved(pocket, (x, y, 0)))
+            tools.append(place(pocket, transform((x, y, 0))))
     return cut(plate, *tools)
-
-
-def _moved(shape: Any, xyz: tuple[float, float, float]) -> Any:
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
-    from OCP.gp import gp_Trsf, gp_Vec
-
-    t = gp_Trsf()
-    t.SetTranslation(gp_Vec(*xyz))
-    return BRepBuilderAPI_Transform(shape, t, True).Shape()
 
 
 def _xy(k: int, cols: int) -> tuple[float, float]:

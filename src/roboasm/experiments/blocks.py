@@ -11,6 +11,8 @@ import json
 import re
 from typing import Any
 
+from roboasm.llm.base import json_or_none
+
 __all__ = ["GRIPPER_HEADING", "POSITIONS_HEADING", "block", "find_block", "parse_choice"]
 
 GRIPPER_HEADING = "## Gripper question (JSON)"
@@ -32,7 +34,7 @@ def find_block(heading: str, text: str) -> dict[str, Any] | None:
     match = re.search(re.escape(heading) + r"\s*\n```json\n(.*?)\n```", text, re.DOTALL)
     if match is None:
         return None
-    data = _loads(match.group(1))
+    data = json_or_none(match.group(1))
     return data if isinstance(data, dict) else None
 
 
@@ -40,14 +42,7 @@ def parse_choice(text: str) -> str | None:
     """The gripper named by the first ``{"gripper": ...}`` object in ``text``, or None."""
     candidates = [m.group(1) for m in _FENCED.finditer(text)] + _OBJECT.findall(text)
     for candidate in candidates:
-        data = _loads(candidate)
+        data = json_or_none(candidate)
         if isinstance(data, dict) and isinstance(data.get("gripper"), str):
             return str(data["gripper"]).strip()
     return None
-
-
-def _loads(text: str) -> Any:
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return None

@@ -6,7 +6,8 @@ Every provider (the SDK-backed ones, ``replay:``, ``files:``, the built-in plann
 
 from __future__ import annotations
 
-from typing import Literal, Protocol
+import json
+from typing import Any, Literal, Protocol
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -20,6 +21,7 @@ __all__ = [
     "ReplayDivergenceError",
     "Reply",
     "Usage",
+    "json_or_none",
 ]
 
 
@@ -74,3 +76,11 @@ class ProviderTimeoutError(ProviderError):
 
 class ReplayDivergenceError(ProviderError):
     """A replayed run sent a request that differs from the recording."""
+
+
+def json_or_none(text: str) -> Any:
+    """The JSON value ``text`` holds (a block cut out of a model's reply), or None if it is not JSON."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return None

@@ -23,6 +23,7 @@ from roboasm.errors import CadError, InputError, RoboasmError
 if TYPE_CHECKING:
     from roboasm.design.model import Assembly
     from roboasm.design.raw import RawPart
+    from roboasm.design.shape_guess import ShapeGuess
     from roboasm.workcell.config import WorkcellConfig
 
 __all__ = ["InitReport", "init_design"]
@@ -101,7 +102,8 @@ def _write_sidecars(folder: Path, source: Path, parts: list[RawPart]) -> int:
         "collision": "fast",
     }
     (folder / "design.toml").write_text(tomli_w.dumps(design), encoding="utf-8")
-    entries = {part.name: _guess(part) for part in parts}
+    shapes: dict[str, ShapeGuess | None] = {}  # instances of one product share its shape's guess
+    entries = {part.name: _guess(part, shapes) for part in parts}
     header = (
         "# Guessed by roboasm init from the CAD names or, where a name says nothing, from the shape:\n"
         "# confirm each entry, then set guess: false.\n"
@@ -111,17 +113,20 @@ def _write_sidecars(folder: Path, source: Path, parts: list[RawPart]) -> int:
     return len(entries)
 
 
-def _guess(part: RawPart) -> dict[str, object]:
-    """The name's guess; where the name names no known kind of part, the shape's."""
+def _guess(part: RawPart, shapes: dict[str, ShapeGuess | None]) -> dict[str, object]:
+    """The name's guess; where the name names no known kind of part, the shape's (read once per product)."""
     from roboasm.design.guess import guess_entry, material_for
     from roboasm.design.shape_guess import guess_from_shape
 
     e = guess_entry(part.name)
     text, klass, material = e.description, e.part_class, e.material
-    shaped = guess_from_shape(part.shape) if klass == "part" and part.shape is not None else None
-    if shaped is not None:
-        text, klass = shaped.description, shaped.part_class
-        material = material_for(part.name, klass)
+    if klass == "part" and part.shape is not None:
+        if part.product not in shapes:
+            shapes[part.product] = guess_from_shape(part.shape)
+        shaped = shapes[part.product]
+        if shaped is not None:
+            text, klass = shaped.description, shaped.part_class
+            material = material_for(part.name, klass)
     return {"description": text, "class": klass, "material": material, "guess": True}
 
 

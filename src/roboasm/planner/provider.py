@@ -12,7 +12,7 @@ import re
 from typing import Any
 
 from roboasm.facts import CellFacts, facts_from_text
-from roboasm.llm.base import Message, ProviderError, Reply, Usage
+from roboasm.llm.base import Message, ProviderError, Reply, Usage, json_or_none
 from roboasm.planner.decompose import decompose, numbered
 from roboasm.planner.questions import answer_question
 from roboasm.planner.scripts import script_for
@@ -53,19 +53,12 @@ def _subtask(messages: list[Message]) -> tuple[dict[str, Any], list[str]] | None
         if message.role != "user":
             continue
         for match in _JSON.finditer(message.content):
-            data = _loads(match.group(1))
+            data = json_or_none(match.group(1))
             if isinstance(data, dict) and "behavior" in data:
                 note = message.content[match.end() :]  # e.g. why an earlier verified script is redone
                 later = [m.content for m in messages[k + 1 :] if m.role == "user"]
                 return data, [note, *later]
     return None
-
-
-def _loads(text: str) -> Any:
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return None
 
 
 def _plan_reply(facts: CellFacts) -> str:
