@@ -121,6 +121,7 @@ class _Recorder:
             stage=verdict.stage,
             passed=verdict.passed,
             feedback=verdict.feedback,
+            failure=None if verdict.failure is None else verdict.failure.data(),
             reply=reply,
             script=verdict.script,
             messages=self.planner.messages,

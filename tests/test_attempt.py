@@ -84,3 +84,31 @@ def test_no_code_in_the_reply(layout) -> None:  # type: ignore[no-untyped-def]
     sim = Simulation(layout)
     verdict = evaluate("I would pick the hanger.", _pick(sim), sim)
     assert verdict.stage == "extract" and verdict.feedback().startswith("[extract] NoCode")
+
+
+def test_a_raised_workcell_error_crosses_the_sandbox_with_its_fields(layout) -> None:  # type: ignore[no-untyped-def]
+    sim = Simulation(layout)
+    far = "Pose(position=(5.0, 0.0, 0.5), quaternion=(0.0, 1.0, 0.0, 0.0))"
+    verdict = evaluate(
+        _reply("hanger", "pass").replace("robot.move_to(above)", f"robot.move_to({far})"), _pick(sim), sim
+    )
+    failure = verdict.failure
+    assert failure is not None and failure.kind == "UnreachableError", verdict.feedback()
+    assert failure.fields["robot"] == "robot_left" and failure.fields["distance"] > 4.0
+    assert failure.fields["target"]["position"] == [5.0, 0.0, 0.5]
+    assert "distance = " in verdict.feedback()
+
+
+def test_an_error_the_script_makes_up_carries_no_fields(layout) -> None:  # type: ignore[no-untyped-def]
+    sim = Simulation(layout)
+    made_up = (
+        "from roboasm.api.errors import CollisionError\n    raise CollisionError("
+        "'robot_left/link4', 'robot_right/link5', 'robot-robot', 0.01, 0.5)\n"
+    )
+    reply = _reply("hanger", "pass").replace(
+        "    robot.move_to(above)", f"    {made_up}    robot.move_to(above)"
+    )
+    verdict = evaluate(reply, _pick(sim), sim)
+    failure = verdict.failure
+    assert failure is not None and failure.kind == "CollisionError" and failure.stage == "run"
+    assert failure.fields == {}, "only errors the parent raised carry fields"

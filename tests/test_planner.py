@@ -11,7 +11,9 @@ from pathlib import Path
 
 import pytest
 
+from roboasm.agents.prompts import render
 from roboasm.agents.tda import TaskDecompositionAgent
+from roboasm.failures import Failure
 from roboasm.llm.base import Message, ProviderError
 from roboasm.pipeline.agents import plan_check
 from roboasm.pipeline.context import build_facts
@@ -91,23 +93,36 @@ def test_it_says_it_is_not_a_language_model(layout: Layout) -> None:
     assert json.loads(reply.split("```json\n")[1].split("\n```")[0])[0]["id"] == "s01"
 
 
-def test_feedback_changes_the_next_script(layout: Layout) -> None:
+def _after(first: list[Message], failure: Failure) -> str:
+    """The built-in planner's next script after ``failure`` was fed back on its first one."""
+    plain = BuiltinPlanner().complete(first).text
+    feedback = render("sga_feedback.j2", attempt=1, failure=failure)
+    return (
+        BuiltinPlanner()
+        .complete([*first, Message(role="assistant", content=plain), Message(role="user", content=feedback)])
+        .text
+    )
+
+
+def test_feedback_changes_the_next_script_by_kind_and_fields_not_words(layout: Layout) -> None:
     facts = build_facts(layout.assembly, layout.config)
     task = '## Subtask (JSON)\n```json\n{"id": "s01", "behavior": "Home", "robot": "robot_left", ' + (
         '"description": "home"}\n```'
     )
     first = [Message(role="user", content=facts.block()), Message(role="user", content=task)]
     plain = BuiltinPlanner().complete(first).text
-    crash = (
-        "Attempt 1 failed (run):\n[run] CollisionError: collision (robot-robot) "
-        "between 'robot_left/link4' and 'robot_right/link5'"
-    )
-    again = (
-        BuiltinPlanner()
-        .complete([*first, Message(role="assistant", content=plain), Message(role="user", content=crash)])
-        .text
-    )
+    bodies = {"body_a": "robot_left/link4", "body_b": "robot_right/link5", "robot": "robot_left"}
+    crash = Failure("run", "CollisionError", "collision (robot-robot) between two links", fields=bodies)
+    again = _after(first, crash)
     assert "_clear_the_others(workcell)" not in plain and "_clear_the_others(workcell)" in again
+    reworded = Failure("run", "CollisionError", "the arms met", fields=bodies)
+    assert _after(first, reworded) == again
+    words_only = Failure("run", "ValueError", "collision (robot-robot) between 'robot_right/link5'")
+    assert "_clear_the_others(workcell)" not in _after(first, words_only)
+    with_table = Failure(
+        "run", "CollisionError", "", fields={**bodies, "body_b": "table", "kind": "robot-table"}
+    )
+    assert "_clear_the_others(workcell)" not in _after(first, with_table)
 
 
 def test_a_prompt_without_facts_is_refused() -> None:

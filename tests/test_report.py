@@ -149,6 +149,7 @@ def test_the_html_is_self_contained_escaped_and_well_formed(
     for step in verified.verified():
         assert f'alt="the cell after {step.subtask.id}"' in page
     assert "no_such_command(1 &lt; 2, &#39;&lt;b&gt;&#39;)" in page
+    assert "failed at run (NameNotFoundError)" in page, "the failure's kind, from the record's data"
     assert "1 < 2" not in page and "<b>" not in page
     assert page.count("<details>") >= len(verified.verified())
     assert NOTICE in page

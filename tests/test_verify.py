@@ -42,7 +42,7 @@ def test_insert_checks_the_pose_on_the_named_host_with_numbers(sim: Simulation) 
         _task(Behavior.INSERT, robot="robot_right", part=plate, host=hanger), before, sim
     )
     assert wrong_host is not None and "its design pose on Hanger" in wrong_host.message
-    assert wrong_host.numbers["lateral_mm"] > 10
+    assert wrong_host.fields["lateral_mm"] > 10
 
 
 def test_a_subtask_that_moves_another_part_fails(sim: Simulation) -> None:
@@ -61,7 +61,7 @@ def test_a_subtask_that_moves_another_part_fails(sim: Simulation) -> None:
     left.gripper.release()  # ...carried 5 cm and dropped into the tray
     failure = verify_subtask(_task(Behavior.RELEASE, robot="robot_left", part=hanger), before, sim)
     assert failure is not None and f"Axle ({axle}) moved" in failure.message
-    assert failure.numbers["moved_mm"] > 1
+    assert failure.fields["moved_mm"] > 1
 
 
 def test_tool_clamp_home_and_move_checks(sim: Simulation) -> None:
@@ -89,7 +89,7 @@ def test_tool_clamp_home_and_move_checks(sim: Simulation) -> None:
     )
     assert verify_subtask(_task(Behavior.MOVE, robot="robot_right", target=target), before, sim) is None
     far = verify_subtask(_task(Behavior.MOVE, robot="robot_right", target=f"mate:{kingpin}"), before, sim)
-    assert far is not None and far.numbers["distance_mm"] == pytest.approx(APPROACH * 1e3, abs=1)
+    assert far is not None and far.fields["distance_mm"] == pytest.approx(APPROACH * 1e3, abs=1)
 
 
 def test_detect_needs_a_fresh_detection_near_the_truth(sim: Simulation) -> None:

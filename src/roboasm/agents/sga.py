@@ -17,6 +17,7 @@ from roboasm.agents.agent import Agent, History
 from roboasm.agents.aliases import Aliases
 from roboasm.agents.prompts import render
 from roboasm.facts import CellFacts
+from roboasm.failures import Failure
 from roboasm.llm.base import Message, Provider, Reply, Usage
 from roboasm.types import Behavior, Subtask
 
@@ -43,12 +44,17 @@ class ExampleScript(Protocol):
 
 @dataclass(frozen=True)
 class Judgement:
-    """The caller's verdict on one reply: passed, the stage reached, the feedback, the script."""
+    """The caller's verdict on one reply: passed, the stage reached, the failure, the script."""
 
     passed: bool
     stage: str
-    feedback: str = ""
+    failure: Failure | None = None
     script: str | None = None
+
+    @property
+    def feedback(self) -> str:
+        """The failure in words (empty if it passed)."""
+        return "" if self.failure is None else self.failure.feedback()
 
 
 Judge = Callable[[str, int], Judgement]
@@ -133,9 +139,7 @@ class ScriptGenerationAgent:
 
     def revise(self, attempt: int, verdict: Judgement) -> Reply:
         """Show the error of ``attempt`` and ask for the whole corrected script."""
-        return self.agent.ask(
-            render("sga_feedback.j2", attempt=attempt, stage=verdict.stage, feedback=verdict.feedback)
-        )
+        return self.agent.ask(render("sga_feedback.j2", attempt=attempt, failure=verdict.failure))
 
     def generate(self, subtask: Subtask, judge: Judge, max_attempts: int = 5) -> ScriptResult:
         """Ask for a script for ``subtask`` until ``judge`` passes one, at most ``max_attempts`` times."""

@@ -8,6 +8,7 @@ in its message, and lists valid names where a name was wrong.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 from roboasm.errors import RoboasmError
 from roboasm.types import Pose
@@ -31,6 +32,21 @@ __all__ = [
 
 class WorkcellError(RoboasmError):
     """Root of every error a workcell command raises. The cell is left exactly as it was."""
+
+    def fields(self) -> dict[str, Any]:
+        """The error's facts as plain JSON data (e.g. ``body_a``, ``body_b``, ``kind``, ``depth``)."""
+        return {
+            k: _plain(v) for k, v in vars(self).items() if not k.startswith("_") and _plain(v) is not None
+        }
+
+
+def _plain(value: Any) -> Any:
+    """``value`` as JSON data (a pose as its dict, a tuple as a list), None if it has no such form."""
+    if isinstance(value, Pose):
+        return value.model_dump(mode="json")
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value if isinstance(value, str | int | float | bool) else None
 
 
 class NameNotFoundError(WorkcellError, KeyError):
@@ -97,7 +113,9 @@ class CollisionError(MotionError):
     """The motion would make two bodies collide; nothing moved.
 
     ``kind`` is e.g. ``robot-table``, ``robot-robot``, ``held part-fixture``; ``fraction`` is how
-    far along the motion (0..1) the first collision occurs; ``joints`` the robot's joints there.
+    far along the motion (0..1) the first collision occurs; ``joints`` the robot's joints there;
+    ``robot`` the robot that moved. Body names start with their owner: ``robot_left/forearm``,
+    ``tool/<tool>``, ``part/<part id>``, ``table``, ``rack``, ``vise``.
     """
 
     def __init__(
@@ -109,9 +127,10 @@ class CollisionError(MotionError):
         fraction: float,
         *,
         joints: Sequence[float] = (),
+        robot: str = "",
     ) -> None:
         self.body_a, self.body_b, self.kind, self.depth = body_a, body_b, kind, depth
-        self.fraction, self.joints = fraction, tuple(joints)
+        self.fraction, self.joints, self.robot = fraction, tuple(joints), robot
         super().__init__(
             f"collision ({kind}) between {body_a!r} and {body_b!r}, {depth * 1e3:.1f} mm deep, "
             f"{fraction * 100:.0f}% along the motion"

@@ -22,8 +22,8 @@ from roboasm.errors import InputError
 from roboasm.experiments.blocks import POSITIONS_HEADING, block
 from roboasm.experiments.tables import markdown_table, provider_label, write_csv, write_json
 from roboasm.experiments.templates import render
+from roboasm.failures import Failure
 from roboasm.llm.base import Message, Provider
-from roboasm.runner.feedback import Failure
 from roboasm.types import Behavior, Subtask
 from roboasm.workcell.sim import Simulation
 
@@ -124,6 +124,7 @@ class PositionsJudge:
         return self._run(attempt, extracted.source)
 
     def _run(self, attempt: int, source: str) -> Judgement:
+        from roboasm.runner.attempt import run_failure
         from roboasm.runner.host import run_isolated
 
         self.sim.restore(self.start)
@@ -131,10 +132,8 @@ class PositionsJudge:
         result = run_isolated(source, self.sim.workcell)
         reached, failed, extra = self.count(self.sim.log[mark:])
         self.sim.restore(self.start)
-        if result.stage == "raised":
-            failure = Failure.at("run", result.error_type or "Error", result.message, source, result.line)
-        elif result.stage != "returned":
-            failure = Failure("timeout" if result.stage == "timeout" else "run", result.stage, result.message)
+        if result.stage != "returned":
+            failure = run_failure(result, source)
         elif reached != self.positions or extra:
             failure = Failure("verify", "NotAllReached", self._shortfall(reached, failed, extra))
         else:
@@ -168,7 +167,7 @@ class PositionsJudge:
         reached, failed = counts
         feedback = "" if failure is None else failure.feedback()
         self.history.append(DebugIteration(attempt, stage, reached, failed, feedback))
-        return Judgement(failure is None, stage, feedback, source)
+        return Judgement(failure is None, stage, failure, source)
 
 
 def run_debugging(

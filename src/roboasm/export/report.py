@@ -221,7 +221,7 @@ def _attempt_view(a: AttemptRecord) -> dict[str, Any]:
     """One attempt: its verdict, feedback, tokens, cost and seconds (and its script if it failed)."""
     return {
         "number": a.attempt,
-        "verdict": "passed" if a.passed else f"failed at {a.stage}",
+        "verdict": "passed" if a.passed else f"failed at {a.stage}" + _kind(a),
         "stage": a.stage,
         "passed": a.passed,
         "feedback": a.feedback,
@@ -232,6 +232,12 @@ def _attempt_view(a: AttemptRecord) -> dict[str, Any]:
         "script": "" if a.passed else a.script or "",
         "created": a.created,
     }
+
+
+def _kind(a: AttemptRecord) -> str:
+    """`` (CollisionError)``: the kind of the attempt's failure, when the record has it as data."""
+    kind = (a.failure or {}).get("kind")
+    return f" ({kind})" if kind else ""
 
 
 # --- pictures ----------------------------------------------------------------------------------

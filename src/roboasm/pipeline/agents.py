@@ -55,7 +55,7 @@ def script_judge(subtask: Subtask, sim: Simulation, folder: Path | None = None) 
             from roboasm.runner.extract import extract_script
 
             source = extract_script(reply).source
-        return Judgement(verdict.passed, verdict.stage, verdict.feedback(), source)
+        return Judgement(verdict.passed, verdict.stage, verdict.failure, source)
 
     return judge
 

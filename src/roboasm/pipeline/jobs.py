@@ -226,7 +226,7 @@ def replay_run(run: str | Path) -> ReplayOutcome:
     for step in record.verified():
         verdict = evaluate(f"```python\n{step.script}```", step.subtask, sim)
         steps.append(
-            (step.subtask.id, verdict.stage if verdict.passed else f"{verdict.stage}: {verdict.feedback}")
+            (step.subtask.id, verdict.stage if verdict.passed else f"{verdict.stage}: {verdict.feedback()}")
         )
         if not verdict.passed:
             return ReplayOutcome(steps, [f"stopped at {step.subtask.id}"])

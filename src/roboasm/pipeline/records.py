@@ -34,6 +34,9 @@ class AttemptRecord(_Model):
     stage: str = Field(description="extract, static, run, timeout, limit, verify or passed.")
     passed: bool
     feedback: str = ""
+    failure: dict[str, Any] | None = Field(
+        default=None, description="The failure as data (stage, kind, message, line, fields)."
+    )
     reply: str = ""
     script: str | None = None
     messages: list[Message] = Field(default_factory=list, description="The whole history as sent.")

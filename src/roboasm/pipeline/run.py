@@ -22,6 +22,7 @@ from roboasm.agents.plans import plan_json
 from roboasm.agents.sga import Judgement, ScriptGenerationAgent
 from roboasm.agents.tda import TaskDecompositionAgent
 from roboasm.errors import InputError
+from roboasm.failures import Failure
 from roboasm.llm.base import ProviderError, Reply
 from roboasm.pipeline.agents import make_sga, plan_check, script_judge
 from roboasm.pipeline.budget import MeteredProvider, RunOptions, StopConditionError
@@ -130,20 +131,20 @@ class Pipeline:
         rollbacks = 0
         while position < len(plan):
             self._prefetch(plan, position)
-            feedback = self._settle(plan[position], position, sim)
-            if feedback is None:
+            failure = self._settle(plan[position], position, sim)
+            if failure is None:
                 position += 1
                 continue
-            culprit = culprit_of(self.store.load(), position, feedback, sim)
+            culprit = culprit_of(self.store.load(), position, failure, sim)
             if culprit is None or rollbacks >= self.options.max_rollbacks:
                 self.store.fail(position)
                 step = plan[position]
                 raise StopConditionError(
                     f"{step.id} ({step.behavior.value}) failed after {self.options.max_attempts} attempts: "
-                    f"{feedback.splitlines()[0]}"
+                    f"{failure.feedback().splitlines()[0]}"
                 )
             rollbacks += 1
-            position = self._roll_back(plan, culprit, position, feedback, sim)
+            position = self._roll_back(plan, culprit, position, failure, sim)
 
     def _state_before(self, record: RunRecord, position: int) -> CellState | None:
         if position > 0 and record.steps[position - 1].state_after is not None:
@@ -172,8 +173,8 @@ class Pipeline:
             job.reply = _timed(lambda: job.agent.start(subtask, job.note))
         return job.reply.result() if isinstance(job.reply, Future) else job.reply
 
-    def _settle(self, subtask: Subtask, position: int, sim: Simulation) -> str | None:
-        """Judge replies for one subtask until one passes (None) or attempts run out (the feedback)."""
+    def _settle(self, subtask: Subtask, position: int, sim: Simulation) -> Failure | None:
+        """Judge replies for one subtask until one passes (None) or attempts run out (the failure)."""
         job = self._job(subtask, position)
         judge = script_judge(subtask, sim, self.store.folder / "attempts")
         done = self.store.attempt_count(subtask.id)
@@ -193,8 +194,8 @@ class Pipeline:
                 del self.jobs[position]
                 return None
             self.say(f"{subtask.id} {subtask.behavior.value}: attempt {done + k} failed at {verdict.stage}")
-            if k == self.options.max_attempts:
-                return verdict.feedback
+            if k == self.options.max_attempts or verdict.failure is None:
+                return verdict.failure
             if job.manual:
                 raise StopConditionError(
                     f"the script put in place for {subtask.id} fails: {verdict.feedback}"
@@ -207,7 +208,8 @@ class Pipeline:
         if job.reuse is None:
             return _timed(lambda: job.agent.revise(attempt, verdict))
         job.reuse = None
-        note = f"A script that worked before now fails:\n{verdict.feedback}"
+        assert verdict.failure is not None
+        note = f"A script that worked before now fails:\n{verdict.feedback}\n{verdict.failure.block()}"
         return _timed(lambda: job.agent.start(subtask, note))
 
     def _record(
@@ -228,6 +230,7 @@ class Pipeline:
                 stage=verdict.stage,
                 passed=verdict.passed,
                 feedback=verdict.feedback,
+                failure=None if verdict.failure is None else verdict.failure.data(),
                 reply=reply.text,
                 script=verdict.script,
                 messages=list(job.agent.history.messages()) if job.reuse is None else [],
@@ -258,7 +261,7 @@ class Pipeline:
         self.say(f"{step}: the given script replaces the verified one; validating it and every later step")
 
     def _roll_back(
-        self, plan: list[Subtask], culprit: int, position: int, feedback: str, sim: Simulation
+        self, plan: list[Subtask], culprit: int, position: int, failure: Failure, sim: Simulation
     ) -> int:
         """Back to the state before ``culprit``, which is written again; later steps reuse their scripts."""
         record = self.store.load()
@@ -268,7 +271,7 @@ class Pipeline:
         sim.restore(before if before is not None else Simulation(self.layout).snapshot())
         for k in range(culprit, len(plan)):
             self.jobs.pop(k, None)
-        self._job(plan[culprit], culprit).note = rollback_note(plan[culprit], plan[position], feedback)
+        self._job(plan[culprit], culprit).note = rollback_note(plan[culprit], plan[position], failure)
         for k, script in kept.items():
             self._job(plan[k], k).reuse = script
         failed, redo = plan[position].id, plan[culprit].id

@@ -12,6 +12,7 @@ import re
 from typing import Any
 
 from roboasm.facts import CellFacts, facts_from_text
+from roboasm.failures import Failure, failures_in
 from roboasm.llm.base import Message, ProviderError, Reply, Usage, json_or_none
 from roboasm.planner.decompose import decompose, numbered
 from roboasm.planner.questions import answer_question
@@ -47,8 +48,8 @@ class BuiltinPlanner:
         return Reply(text=text, model=NOTICE, usage=Usage())
 
 
-def _subtask(messages: list[Message]) -> tuple[dict[str, Any], list[str]] | None:
-    """The subtask an SGA asks about, and the feedback given since; None for the TDA."""
+def _subtask(messages: list[Message]) -> tuple[dict[str, Any], list[Failure]] | None:
+    """The subtask an SGA asks about, and the failures reported since; None for the TDA."""
     for k, message in enumerate(messages):
         if message.role != "user":
             continue
@@ -57,7 +58,7 @@ def _subtask(messages: list[Message]) -> tuple[dict[str, Any], list[str]] | None
             if isinstance(data, dict) and "behavior" in data:
                 note = message.content[match.end() :]  # e.g. why an earlier verified script is redone
                 later = [m.content for m in messages[k + 1 :] if m.role == "user"]
-                return data, [note, *later]
+                return data, [f for text in (note, *later) for f in failures_in(text)]
     return None
 
 
@@ -66,6 +67,6 @@ def _plan_reply(facts: CellFacts) -> str:
     return f"Plan by the {NOTICE}.\n```json\n{json.dumps(steps, indent=1)}\n```\n"
 
 
-def _script_reply(facts: CellFacts, subtask: dict[str, Any], feedback: list[str]) -> str:
-    source = script_for(facts, subtask, feedback)
+def _script_reply(facts: CellFacts, subtask: dict[str, Any], failures: list[Failure]) -> str:
+    source = script_for(facts, subtask, failures)
     return f"Script by the {NOTICE}.\n```python\n{source}```\n"

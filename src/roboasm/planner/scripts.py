@@ -1,7 +1,8 @@
 """The built-in planner's scripts: one template per behavior, filled from the subtask and the facts.
 
-Feedback changes the next attempt deterministically: a collision with another robot (or an arm or
-tool colliding with a tool) parks the other robots first, and a second one sends a move through
+The failures of earlier attempts change the next one deterministically, by their kind and fields
+(the failure blocks in the feedback), never by their wording: a collision with another robot (or an
+arm or tool colliding with a tool) parks the other robots first, and a second one sends a move through
 the robot's home pose; any other collision toggles coming in from above; a camera that cannot see
 the part looks from above the part's slot first.
 """
@@ -11,7 +12,9 @@ from __future__ import annotations
 from functools import cache
 from typing import Any
 
+from roboasm.api.errors import CollisionError, DetectionError
 from roboasm.facts import CellFacts
+from roboasm.failures import Failure
 from roboasm.templating import strict_environment
 
 __all__ = ["THREAD_START", "script_for"]
@@ -22,6 +25,10 @@ SLENDER = 4.0
 """A part at least this many times longer than thick is held near its trailing end."""
 END_MARGIN = 0.008
 """How far from its trailing end a slender part is held (m)."""
+COLLISION = CollisionError.__name__
+DETECTION = DetectionError.__name__
+MACHINES = frozenset(("robot-robot", "robot-tool", "tool-robot", "tool-tool"))
+"""Collision kinds between an arm or tool and an arm or tool (maybe another robot's), not a part."""
 VIA = 0.15
 """Height of the via-point above a target when a move comes in from above (m)."""
 
@@ -31,20 +38,19 @@ def _environment() -> Any:
     return strict_environment("roboasm.planner", "templates", filters={"py": repr})
 
 
-def script_for(facts: CellFacts, subtask: dict[str, Any], feedback: list[str]) -> str:
-    """The source of the script for ``subtask`` given the feedback on earlier attempts."""
+def script_for(facts: CellFacts, subtask: dict[str, Any], failures: list[Failure]) -> str:
+    """The source of the script for ``subtask`` given the failures of earlier attempts."""
     values = {f: subtask.get(f) for f in ("robot", "part", "host", "tool", "target")}
-    values |= _options(facts, subtask, feedback)
+    values |= _options(facts, subtask, failures)
     values["title"] = subtask.get("description") or subtask["behavior"]
     name = f"{str(subtask['behavior']).lower()}.py.j2"
     return str(_environment().get_template(name).render(**values))
 
 
-def _options(facts: CellFacts, subtask: dict[str, Any], feedback: list[str]) -> dict[str, Any]:
+def _options(facts: CellFacts, subtask: dict[str, Any], failures: list[Failure]) -> dict[str, Any]:
     robot = subtask.get("robot")
-    others = [r.name for r in facts.robots if r.name != robot]
-    collided = [f for f in feedback if "collision" in f.lower()]
-    hits = [f for f in collided if _between_machines(f) or any(o in f for o in others)]
+    collided = [f for f in failures if f.kind == COLLISION]
+    hits = [f for f in collided if f.fields.get("kind") in MACHINES or _robot_hit(facts, f)]
     with_robot = bool(hits)
     return {
         "park": with_robot,
@@ -52,7 +58,7 @@ def _options(facts: CellFacts, subtask: dict[str, Any], feedback: list[str]) -> 
         "collided": bool(collided),
         "via": VIA if _from_above(facts, subtask) != bool(collided and not with_robot) else 0,
         "along": _along(facts, subtask, collided),
-        "look": VIA if any("DetectionError" in f for f in feedback) else 0,
+        "look": VIA if any(f.kind == DETECTION for f in failures) else 0,
         "camera": _camera(facts, robot),
         "assorted": facts.mode == "assorted",
         "thread_start": THREAD_START,
@@ -70,7 +76,7 @@ def _slender(facts: CellFacts, subtask: dict[str, Any]) -> bool:
     return fact.host is not None and max(fact.size) >= SLENDER * min(fact.size)
 
 
-def _along(facts: CellFacts, subtask: dict[str, Any], collided: list[str]) -> list[float] | None:
+def _along(facts: CellFacts, subtask: dict[str, Any], collided: list[Failure]) -> list[float] | None:
     """After two collisions on the way to a sideways approach, the via point backed off along the
     insertion axis instead of above (a horizontal tool coming down brings the wrist near the table)."""
     part = subtask.get("part")
@@ -96,6 +102,8 @@ def _camera(facts: CellFacts, robot: str | None) -> str | None:
     return own or (facts.cameras[0] if facts.cameras else None)
 
 
-def _between_machines(feedback: str) -> bool:
-    """A collision of an arm or tool with an arm or tool (maybe another robot's), not with a part."""
-    return any(f"({kind})" in feedback for kind in ("robot-robot", "robot-tool", "tool-robot", "tool-tool"))
+def _robot_hit(facts: CellFacts, collision: Failure) -> bool:
+    """The robot that moved hit a robot that did not (an arm link: ``<robot>/forearm``)."""
+    owners = {str(collision.fields.get(b, "")).partition("/")[0] for b in ("body_a", "body_b")}
+    still = {r.name for r in facts.robots} - {str(collision.fields.get("robot"))}
+    return bool(owners & still)

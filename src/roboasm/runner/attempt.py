@@ -10,15 +10,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from roboasm.failures import Failure
 from roboasm.runner.checks import static_check
 from roboasm.runner.extract import extract_script, save_attempt
-from roboasm.runner.feedback import Failure
 from roboasm.runner.host import Limits, RunResult, run_isolated
 from roboasm.types import Subtask
 from roboasm.verify.postconditions import verify_subtask
 from roboasm.workcell.sim import Simulation
 
-__all__ = ["Verdict", "evaluate"]
+__all__ = ["Verdict", "evaluate", "run_failure"]
 
 
 @dataclass(frozen=True)
@@ -37,10 +37,11 @@ class Verdict:
         return "" if self.failure is None else self.failure.feedback()
 
 
-def _run_failure(result: RunResult, source: str) -> Failure:
+def run_failure(result: RunResult, source: str) -> Failure:
+    """The failure of a run that did not return: what it raised (with the error's fields), or the limit."""
     if result.stage == "raised":
         kind = result.error_type or "Error"
-        return Failure.at("run", kind, result.message, source, result.line)
+        return Failure.at("run", kind, result.message, source, result.line, fields=result.fields)
     stage = "timeout" if result.stage == "timeout" else "limit" if result.stage == "limit" else "run"
     return Failure(stage, result.stage.capitalize(), result.message)  # type: ignore[arg-type]
 
@@ -68,7 +69,7 @@ def evaluate(
     result = run_isolated(source, sim.workcell, limits)
     if result.stage != "returned":
         sim.restore(before)
-        crashed = _run_failure(result, source)
+        crashed = run_failure(result, source)
         return Verdict(False, crashed.stage, crashed, result, path, warnings)
     unmet = verify_subtask(subtask, before, sim)
     if unmet is not None:

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
-from roboasm.runner.feedback import Failure
+from roboasm.failures import Failure
 
 __all__ = ["ALLOWED_IMPORTS", "FORBIDDEN_CALLS", "CheckReport", "Finding", "static_check"]
 

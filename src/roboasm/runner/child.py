@@ -16,7 +16,7 @@ from typing import Any
 
 from roboasm.api import commands as api_commands
 from roboasm.api import errors as api_errors
-from roboasm.runner.wire import decode, encode, from_wire, to_wire
+from roboasm.runner.wire import REPORTED_MESSAGE, decode, encode, from_wire, to_wire
 
 __all__ = ["Remote", "main"]
 
@@ -144,7 +144,7 @@ def main(argv: list[str]) -> int:
             {
                 "raised": {
                     "type": type(exc).__name__,
-                    "message": str(exc)[:2000],
+                    "message": str(exc)[:REPORTED_MESSAGE],
                     "line": _script_line(exc, script),
                 }
             }

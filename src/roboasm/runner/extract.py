@@ -12,7 +12,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from roboasm.runner.feedback import Failure
+from roboasm.failures import Failure
 
 __all__ = ["Extracted", "extract_script", "save_attempt"]
 

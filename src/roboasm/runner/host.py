@@ -20,14 +20,15 @@ import sys
 import tempfile
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, Protocol
 
 from roboasm.api import commands as api_commands
 from roboasm.api.errors import WorkcellError
 from roboasm.errors import RoboasmError
-from roboasm.runner.wire import decode, encode, from_wire, to_wire
+from roboasm.runner.wire import REPORTED_MESSAGE, decode, encode, from_wire, to_wire
+from roboasm.types import Pose
 
 __all__ = ["ENV_ALLOWLIST", "IsolationUnavailableError", "Limits", "RunResult", "run_isolated"]
 
@@ -65,7 +66,11 @@ class Limits:
 
 @dataclass(frozen=True)
 class RunResult:
-    """What happened. ``stage`` is ``returned``, ``raised``, ``timeout``, ``limit`` or ``crashed``."""
+    """What happened. ``stage`` is ``returned``, ``raised``, ``timeout``, ``limit`` or ``crashed``.
+
+    ``error_type`` and ``fields`` name the error ``main`` raised; fields are only given for a workcell
+    error the parent itself raised (the child's word is never taken for them).
+    """
 
     stage: Literal["returned", "raised", "timeout", "limit", "crashed"]
     message: str
@@ -75,6 +80,8 @@ class RunResult:
     stdout: str
     stderr: str
     seconds: float
+    fields: dict[str, Any] = field(default_factory=dict)
+    """The raised workcell error's facts (its attributes), taken from the parent's own record."""
 
 
 def _namespaces() -> list[str]:
@@ -107,21 +114,45 @@ def _env(folder: Path) -> dict[str, str]:
     return env
 
 
+_WIRED = (str, int, float, bool, list, tuple, Pose)
+"""Attributes of a workcell error that are sent to the child with it."""
+
+
+@dataclass(frozen=True)
+class _Raised:
+    """A workcell error the parent raised on a command of the child's: kind, message, fields."""
+
+    kind: str
+    message: str
+    fields: dict[str, Any]
+
+
 class _Server:
     """Answers the child's requests on the real facade; counts commands; keeps references."""
 
     def __init__(self, workcell: Any) -> None:
         self.refs: dict[int, tuple[Any, str]] = {0: (workcell, "Workcell")}
         self.commands = 0
+        self.raised: _Raised | None = None
+
+    def fields_of(self, kind: str, message: str) -> dict[str, Any]:
+        """The fields of the last error we raised, if the child reports that very error (else none).
+
+        What the child says is not trusted: an error it made up itself carries no fields.
+        """
+        last = self.raised
+        mine = last is not None and last.kind == kind and last.message[:REPORTED_MESSAGE] == message
+        return dict(last.fields) if mine and last is not None else {}
 
     def answer(self, request: dict[str, Any]) -> dict[str, Any]:
         try:
             return {"ok": self._ref_out(self._dispatch(request))}
         except WorkcellError as exc:
-            attrs = {
-                k: v for k, v in vars(exc).items() if isinstance(v, str | int | float | bool | list | tuple)
+            self.raised = _Raised(type(exc).__name__, str(exc), exc.fields())
+            attrs = {k: v for k, v in vars(exc).items() if isinstance(v, _WIRED)}
+            return {
+                "error": {"type": self.raised.kind, "message": self.raised.message, "attrs": to_wire(attrs)}
             }
-            return {"error": {"type": type(exc).__name__, "message": str(exc), "attrs": to_wire(attrs)}}
         except (TypeError, ValueError, KeyError) as exc:  # bad arguments from the script
             return {"error": {"type": "WorkcellError", "message": f"{type(exc).__name__}: {exc}"}}
 
@@ -303,17 +334,25 @@ class _Session:
         if "raised" in self.verdict:
             raised = self.verdict["raised"]
             line = raised.get("line") if isinstance(raised.get("line"), int) else None
-            return self.result(
-                "raised", str(raised.get("message", "")), line=line, kind=str(raised.get("type"))
-            )
+            kind, message = str(raised.get("type")), str(raised.get("message", ""))
+            fields = self.server.fields_of(kind, message)
+            return self.result("raised", message, line=line, kind=kind, fields=fields)
         return self.result("returned", "main(workcell) returned")
 
     def result(
-        self, stage: Any, message: str, *, line: int | None = None, kind: str | None = None
+        self,
+        stage: Any,
+        message: str,
+        *,
+        line: int | None = None,
+        kind: str | None = None,
+        fields: dict[str, Any] | None = None,
     ) -> RunResult:
         text = {k: v.decode("utf-8", "replace")[-4000:] for k, v in self.buffers.items()}
         seconds = time.monotonic() - self.start
-        return RunResult(stage, message, line, kind, self.server.commands, text["out"], text["err"], seconds)
+        return RunResult(
+            stage, message, line, kind, self.server.commands, text["out"], text["err"], seconds, fields or {}
+        )
 
 
 def _handle(server: _Server, line: bytes, outbox: int) -> dict[str, Any] | None:

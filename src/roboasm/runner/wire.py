@@ -16,10 +16,12 @@ from pydantic import BaseModel
 from roboasm.api import types as api_types
 from roboasm.types import Pose
 
-__all__ = ["MAX_MESSAGE", "decode", "encode", "from_wire", "to_wire"]
+__all__ = ["MAX_MESSAGE", "REPORTED_MESSAGE", "decode", "encode", "from_wire", "to_wire"]
 
 MAX_MESSAGE = 1 << 20
 """Largest message accepted from the child (bytes)."""
+REPORTED_MESSAGE = 2000
+"""How much of the message of the error that ended ``main`` the child reports (characters)."""
 
 _MODELS: dict[str, type[BaseModel]] = {
     "Pose": Pose,

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 from roboasm.design.model import Assembly
 from roboasm.errors import valid_names
-from roboasm.runner.feedback import Failure
+from roboasm.failures import Failure
 from roboasm.types import Behavior, Subtask
 from roboasm.workcell.config import WorkcellConfig
 

@@ -14,7 +14,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from roboasm.runner.feedback import Failure
+from roboasm.failures import Failure
 from roboasm.types import Behavior, Subtask
 from roboasm.workcell.sim import Simulation
 from roboasm.workcell.state import CellState
@@ -31,8 +31,8 @@ Mat = NDArray[np.float64]
 Check = Callable[[Subtask, CellState, Simulation], "Failure | None"]
 
 
-def _fail(subtask: Subtask, message: str, **numbers: float) -> Failure:
-    return Failure("verify", f"{subtask.behavior.value}NotDone", f"{subtask.id}: {message}", numbers=numbers)
+def _fail(subtask: Subtask, message: str, **fields: float | str) -> Failure:
+    return Failure("verify", f"{subtask.behavior.value}NotDone", f"{subtask.id}: {message}", fields=fields)
 
 
 def _name(sim: Simulation, part: str | None) -> str:

@@ -250,7 +250,7 @@ class Cell:
         worst = max(hits, key=lambda h: h.depth)
         self.apply(start)
         fraction = k / max(1, len(points) - 1)
-        raise CollisionError(worst.a, worst.b, worst.kind, worst.depth, fraction, joints=q)
+        raise CollisionError(worst.a, worst.b, worst.kind, worst.depth, fraction, joints=q, robot=robot)
 
     @contextmanager
     def _only_moving(self, robot: str) -> Iterator[None]:
