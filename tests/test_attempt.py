@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from roboasm.runner.attempt import evaluate
+from roboasm.runner.attempt import evaluate, run_failure
+from roboasm.runner.host import run_isolated
 from roboasm.types import Behavior, Subtask
 from roboasm.workcell.sim import Simulation
 
@@ -112,3 +113,14 @@ def test_an_error_the_script_makes_up_carries_no_fields(layout) -> None:  # type
     failure = verdict.failure
     assert failure is not None and failure.kind == "CollisionError" and failure.stage == "run"
     assert failure.fields == {}, "only errors the parent raised carry fields"
+
+
+def test_a_child_that_ends_without_reporting_says_its_last_words(layout) -> None:  # type: ignore[no-untyped-def]
+    source = (
+        "import os\nimport sys\n\n\ndef main(workcell):\n"
+        "    sys.stderr.write('first\\nlast words\\n')\n    sys.stderr.flush()\n    os._exit(3)\n"
+    )
+    result = run_isolated(source, Simulation(layout).workcell)  # past the static checks, as a hostile one
+    failure = run_failure(result, source)
+    assert (failure.stage, failure.kind) == ("run", "Crashed")
+    assert failure.message == "the script's process ended without reporting (exit code 3): last words"

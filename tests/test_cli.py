@@ -13,7 +13,7 @@ import pytest
 from roboasm.cli import main
 from roboasm.design.model import load_assembly
 
-from .conftest import TRUCK
+from .conftest import ROOT, TRUCK
 
 STEP = TRUCK / "skateboard_truck.step"
 
@@ -100,6 +100,14 @@ def _bad_inputs(tmp: Path) -> dict[str, tuple[list[str], str]]:
         "unknown material": (
             ["extract", str(bad_material), "--no-meshes", "-o", "-"],
             "unknown material 'unobtainium'",
+        ),
+        "blank task to run": (
+            ["run", str(ROOT / "examples" / "pulley_block"), "--task", "  ", "--out", str(tmp / "r")],
+            "--task: the task is empty",
+        ),
+        "empty task to plan": (
+            ["plan", str(ROOT / "examples" / "pulley_block"), "--task", "", "-o", str(tmp / "p.json")],
+            "--task: the task is empty",
         ),
     }
 

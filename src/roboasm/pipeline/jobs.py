@@ -90,6 +90,9 @@ def start_run(
 ) -> RunOutcome:
     """``roboasm run``: a new run of ``task`` on the design folder ``design``."""
     from roboasm.llm.config import resolve_spec
+    from roboasm.pipeline.plan import task_text
+
+    task = task_text(task)
 
     layout = load_layout(design)
     spec, _, source = resolve_spec(llm, design)

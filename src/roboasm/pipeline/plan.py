@@ -10,13 +10,23 @@ from pathlib import Path
 from roboasm.agents.aliases import Aliases
 from roboasm.agents.plans import plan_json
 from roboasm.agents.tda import PlanResult, TaskDecompositionAgent
+from roboasm.errors import InputError
 from roboasm.llm.base import Provider
 from roboasm.pipeline.agents import plan_check
 from roboasm.pipeline.context import build_facts
 from roboasm.planner import NOTICE
 from roboasm.workcell.layout import Layout
 
-__all__ = ["PlanReport", "decompose_task", "demonstration", "plan_to_file", "write_plan"]
+__all__ = ["PlanReport", "decompose_task", "demonstration", "plan_to_file", "task_text", "write_plan"]
+
+
+def task_text(task: str) -> str:
+    """``task`` stripped; an empty or blank task is a one-line error naming ``--task``."""
+    if not task.strip():
+        raise InputError(
+            "the task is empty", "--task", 'say what to build, e.g. --task "Assemble the skateboard truck"'
+        )
+    return task.strip()
 
 
 def demonstration() -> tuple[str, list]:  # type: ignore[type-arg]
@@ -78,6 +88,7 @@ def plan_to_file(
     design: Path, task: str, llm: str | None, output: Path, *, max_attempts: int = 3
 ) -> PlanReport:
     """``roboasm plan``: decompose ``task`` for the design folder ``design`` and write the verified plan."""
+    task = task_text(task)
     from roboasm.llm.config import resolve_spec
     from roboasm.llm.registry import make_provider
     from roboasm.pipeline.agents import design_aliases

@@ -14,19 +14,10 @@ import sys
 import traceback
 from typing import Any
 
-from roboasm.api import commands as api_commands
 from roboasm.api import errors as api_errors
-from roboasm.runner.wire import REPORTED_MESSAGE, decode, encode, from_wire, to_wire
+from roboasm.runner.wire import PROTOCOLS, REPORTED_MESSAGE, decode, encode, from_wire, to_wire
 
 __all__ = ["Remote", "main"]
-
-PROTOCOLS: dict[str, type] = {
-    "Workcell": api_commands.Workcell,
-    "Robot": api_commands.Robot,
-    "Gripper": api_commands.Gripper,
-    "Camera": api_commands.Camera,
-    "Vise": api_commands.Vise,
-}
 
 
 class _Channel:

@@ -24,29 +24,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, Protocol
 
-from roboasm.api import commands as api_commands
 from roboasm.api.errors import WorkcellError
 from roboasm.errors import RoboasmError
-from roboasm.runner.wire import REPORTED_MESSAGE, decode, encode, from_wire, to_wire
+from roboasm.runner.wire import PROTOCOLS, REPORTED_MESSAGE, decode, encode, from_wire, to_wire
 from roboasm.types import Pose
 
 __all__ = ["ENV_ALLOWLIST", "IsolationUnavailableError", "Limits", "RunResult", "run_isolated"]
 
 ENV_ALLOWLIST = ("LANG", "LC_ALL", "OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE")
-_KINDS = {
-    "Facade": "Workcell",
-    "_Robot": "Robot",
-    "_Gripper": "Gripper",
-    "_Camera": "Camera",
-    "_Vise": "Vise",
-}
-_PROTOCOLS: dict[str, type] = {
-    "Workcell": api_commands.Workcell,
-    "Robot": api_commands.Robot,
-    "Gripper": api_commands.Gripper,
-    "Camera": api_commands.Camera,
-    "Vise": api_commands.Vise,
-}
 
 
 class IsolationUnavailableError(RoboasmError):
@@ -115,6 +100,8 @@ def _env(folder: Path) -> dict[str, str]:
 
 
 _WIRED = (str, int, float, bool, list, tuple, Pose)
+_SAID = 200
+"""Longest stderr line quoted when a child ends without reporting (characters)."""
 """Attributes of a workcell error that are sent to the child with it."""
 
 
@@ -159,7 +146,7 @@ class _Server:
     def _dispatch(self, request: dict[str, Any]) -> Any:
         obj, kind = self.refs[int(request["ref"])]
         name = str(request.get("get") or request.get("call"))
-        if name.startswith("_") or name not in vars(_PROTOCOLS[kind]):
+        if name.startswith("_") or name not in vars(PROTOCOLS[kind]):
             raise TypeError(f"{kind} has no member {name!r}")
         self.commands += 1
         if "get" in request:
@@ -168,8 +155,8 @@ class _Server:
         return getattr(obj, name)(*args, **kwargs)
 
     def _ref_out(self, value: Any) -> Any:
-        kind = _KINDS.get(type(value).__name__)
-        if kind is None:
+        kind = getattr(type(value), "API_PROTOCOL", None)
+        if kind not in PROTOCOLS:
             return to_wire(value)
         ref = len(self.refs)
         self.refs[ref] = (value, kind)
@@ -330,7 +317,12 @@ class _Session:
                 f"the script ran out of its {self.limits.memory_mb} MB of memory and could not report",
             )
         if self.verdict is None:
-            return self.result("crashed", f"the script's process ended without reporting (exit code {code})")
+            said = self._last_error_line()
+            return self.result(
+                "crashed",
+                f"the script's process ended without reporting (exit code {code})"
+                + (f": {said}" if said else ""),
+            )
         if "raised" in self.verdict:
             raised = self.verdict["raised"]
             line = raised.get("line") if isinstance(raised.get("line"), int) else None
@@ -338,6 +330,11 @@ class _Session:
             fields = self.server.fields_of(kind, message)
             return self.result("raised", message, line=line, kind=kind, fields=fields)
         return self.result("returned", "main(workcell) returned")
+
+    def _last_error_line(self) -> str:
+        """The last line the child (or the sandbox around it) wrote to stderr, shortened."""
+        lines = self.buffers["err"].decode("utf-8", "replace").strip().splitlines()
+        return lines[-1][:_SAID] if lines else ""
 
     def result(
         self,

@@ -13,15 +13,25 @@ from typing import Any
 
 from pydantic import BaseModel
 
+from roboasm.api import commands as api_commands
 from roboasm.api import types as api_types
 from roboasm.types import Pose
 
-__all__ = ["MAX_MESSAGE", "REPORTED_MESSAGE", "decode", "encode", "from_wire", "to_wire"]
+__all__ = ["MAX_MESSAGE", "PROTOCOLS", "REPORTED_MESSAGE", "decode", "encode", "from_wire", "to_wire"]
 
 MAX_MESSAGE = 1 << 20
 """Largest message accepted from the child (bytes)."""
 REPORTED_MESSAGE = 2000
 """How much of the message of the error that ended ``main`` the child reports (characters)."""
+
+PROTOCOLS: dict[str, type] = {
+    "Workcell": api_commands.Workcell,
+    "Robot": api_commands.Robot,
+    "Gripper": api_commands.Gripper,
+    "Camera": api_commands.Camera,
+    "Vise": api_commands.Vise,
+}
+"""The API Protocols a remote object can be, by name; only their public members cross the boundary."""
 
 _MODELS: dict[str, type[BaseModel]] = {
     "Pose": Pose,

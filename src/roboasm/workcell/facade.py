@@ -8,7 +8,7 @@ private attributes): scripts from a model only ever see it through the isolated 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
@@ -24,6 +24,9 @@ __all__ = ["Facade"]
 
 class _Robot:
     """A robot as a script sees it."""
+
+    API_PROTOCOL: ClassVar[str] = "Robot"
+    """The :mod:`roboasm.api` Protocol this implements (the sandbox proxies it as that)."""
 
     def __init__(self, sim: Simulation, name: str) -> None:
         self._sim, self._name = sim, name
@@ -93,6 +96,9 @@ class _Robot:
 class _Gripper:
     """The mounted tool as a script sees it."""
 
+    API_PROTOCOL: ClassVar[str] = "Gripper"
+    """The :mod:`roboasm.api` Protocol this implements (the sandbox proxies it as that)."""
+
     def __init__(self, sim: Simulation, robot: str, tool: str) -> None:
         self._sim, self._robot, self._tool = sim, robot, tool
 
@@ -136,6 +142,9 @@ class _Gripper:
 class _Camera:
     """A wrist camera as a script sees it."""
 
+    API_PROTOCOL: ClassVar[str] = "Camera"
+    """The :mod:`roboasm.api` Protocol this implements (the sandbox proxies it as that)."""
+
     def __init__(self, sim: Simulation, name: str) -> None:
         self._sim, self._name = sim, name
 
@@ -152,6 +161,9 @@ class _Camera:
 
 class _Vise:
     """The vise as a script sees it."""
+
+    API_PROTOCOL: ClassVar[str] = "Vise"
+    """The :mod:`roboasm.api` Protocol this implements (the sandbox proxies it as that)."""
 
     def __init__(self, sim: Simulation) -> None:
         self._sim = sim
@@ -171,6 +183,9 @@ class _Vise:
 
 class Facade:
     """The workcell as a script sees it: commands and read-only queries."""
+
+    API_PROTOCOL: ClassVar[str] = "Workcell"
+    """The :mod:`roboasm.api` Protocol this implements (the sandbox proxies it as that)."""
 
     def __init__(self, sim: Simulation) -> None:
         self._sim = sim
