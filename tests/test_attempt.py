@@ -57,8 +57,8 @@ def test_a_correct_pick_passes_and_its_attempt_is_saved(layout, tmp_path: Path) 
             "run",
             "not between the open fingers",
         ),
-        # releasing the part in mid-air afterwards: the robot holds nothing at the end
-        ("hanger", "robot.gripper.release()", "verify", "holds nothing, not Hanger"),
+        # releasing the part in mid-air afterwards: it is dropped (and the robot holds nothing)
+        ("hanger", "robot.gripper.release()", "verify", "PartDropped: s02: Hanger (part_03) fell 100.0 mm"),
         # swallowing the error of a bad grasp: rejected before it runs
         (
             "hanger",

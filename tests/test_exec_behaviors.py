@@ -54,21 +54,22 @@ SCRIPTS = {
         "    robot.move_to(up(grasp, 0.1))\n    robot.move_linear(grasp)\n    robot.gripper.grasp(hanger)\n"
         "    robot.move_linear(up(grasp, 0.1))"
     ),
-    "Release": "    workcell.robot('robot_left').gripper.release()",
+    "Release": (
+        "    robot = workcell.robot('robot_left')\n"
+        "    robot.gripper.release()\n    robot.move_linear(up(robot.tcp_pose(), 0.1))"
+    ),
     "Place": (
         "    robot = workcell.robot('robot_left')\n"
         "    kp = part(workcell, 'Kingpin')\n"
         "    place = at(workcell.frame('mate:' + kp), workcell.grasp_pose(kp, 'kingpin_gripper'))\n"
-        "    robot.move_to(up(place, 0.1))\n    robot.move_linear(place)\n    robot.gripper.release()\n"
-        "    robot.move_linear(up(place, 0.1))"
+        "    robot.move_to(up(place, 0.1))\n    robot.move_linear(place)"
     ),
     "Clamp": "    workcell.vise.clamp()",
     "Insert": (
         "    robot = workcell.robot('robot_right')\n"
         "    kp, plate = part(workcell, 'Kingpin'), part(workcell, 'Base')\n"
         "    seat = at(workcell.frame('mate:' + plate), workcell.grasp_pose(plate, 'baseplate_gripper'))\n"
-        "    robot.move_to(up(seat, 0.14))\n    robot.move_linear(up(seat, 0.09))\n    robot.insert(kp)\n"
-        "    robot.gripper.release()\n    robot.move_linear(up(robot.tcp_pose(), 0.1))"
+        "    robot.move_to(up(seat, 0.14))\n    robot.move_linear(up(seat, 0.09))\n    robot.insert(kp)"
     ),
     "Fasten": (
         "    robot = workcell.robot('robot_right')\n"
@@ -77,7 +78,7 @@ SCRIPTS = {
         "    seat = at(workcell.frame('mate:' + nut), workcell.grasp_pose(nut, 'ratcheting_gripper'))\n"
         "    robot.move_to(up(seat, 0.08))\n    robot.move_linear(up(seat, 0.03))\n"
         "    robot.insert(kp, distance=0.015)\n"
-        "    robot.fasten()\n    robot.gripper.release()\n    robot.move_linear(up(robot.tcp_pose(), 0.1))"
+        "    robot.fasten()"
     ),
 }
 
@@ -93,11 +94,9 @@ def _state(sim: Simulation, behavior: str) -> Simulation:
     wc, ids = sim.workcell, _ids(sim)
     if behavior == "Home":
         wc.robot("robot_right").move_joints([q + 0.2 for q in wc.robot("robot_right").joints()])
-    if behavior in ("Release",):
-        ref.pick(wc, "robot_left", "all_purpose_gripper", ids["Hanger"])
-    if behavior in ("Place", "Clamp", "Insert", "Fasten"):
+    if behavior in ("Place", "Release", "Clamp", "Insert", "Fasten"):
         ref.pick(wc, "robot_left", "kingpin_gripper", ids["Kingpin"])
-    if behavior in ("Clamp", "Insert", "Fasten"):
+    if behavior in ("Release", "Clamp", "Insert", "Fasten"):
         place = ref._compose(
             wc.frame(f"mate:{ids['Kingpin']}"), wc.grasp_pose(ids["Kingpin"], "kingpin_gripper")
         )
@@ -105,6 +104,7 @@ def _state(sim: Simulation, behavior: str) -> Simulation:
         left.move_to(ref._shift(place, [0, 0, 0.1]))  # type: ignore[arg-type]
         left.move_linear(place)
         assert left.gripper is not None
+    if behavior in ("Clamp", "Insert", "Fasten"):
         left.gripper.release()
         left.move_linear(ref._shift(place, [0, 0, 0.1]))  # type: ignore[arg-type]
         left.home()
@@ -133,7 +133,7 @@ def _subtask(behavior: str, ids: dict[str, str]) -> dict[str, str]:
         "Move": {"robot": "robot_right", "target": f"approach:{ids['Kingpin']}"},
         "Detect": {"robot": "robot_left", "part": ids["Base"]},
         "Pick": {"robot": "robot_left", "part": ids["Hanger"]},
-        "Release": {"robot": "robot_left", "part": ids["Hanger"]},
+        "Release": {"robot": "robot_left", "part": ids["Kingpin"]},
         "Place": {"robot": "robot_left", "part": ids["Kingpin"], "target": "vise"},
         "Clamp": {"part": ids["Kingpin"]},
         "Insert": {"robot": "robot_right", "part": ids["Base"], "host": ids["Kingpin"]},

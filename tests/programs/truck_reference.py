@@ -80,9 +80,17 @@ def pick(workcell: Workcell, robot: str, tool: str, part: str, grasp: Pose | Non
 
 
 def mount(
-    workcell: Workcell, robot: str, part: str, grasp: Pose, backoff: float, *, fasten: bool = False
+    workcell: Workcell,
+    robot: str,
+    part: str,
+    grasp: Pose,
+    backoff: float,
+    *,
+    fasten: bool = False,
+    let_go: bool = True,
 ) -> None:
-    """Bring the held part to ``backoff`` before its mate pose, insert (or start and fasten) it."""
+    """Bring the held part to ``backoff`` before its mate pose, insert (or start and fasten) it,
+    then (``let_go``) release it and back away."""
     arm = workcell.robot(robot)
     host = next(p.host for p in workcell.parts() if p.id == part)
     assert host is not None
@@ -96,6 +104,8 @@ def mount(
         arm.fasten()
     else:
         arm.insert(host)
+    if not let_go:
+        return
     assert arm.gripper is not None
     arm.gripper.release()
     arm.move_linear(_along_tool(arm.tcp_pose(), -0.1))

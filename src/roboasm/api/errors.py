@@ -18,6 +18,7 @@ __all__ = [
     "DetectionError",
     "FastenError",
     "GraspError",
+    "HostError",
     "InsertionError",
     "JointLimitError",
     "MotionError",
@@ -154,6 +155,19 @@ class InsertionError(WorkcellError):
             f"cannot insert {part} into {host}: misaligned by {offset_mm:.2f} mm and "
             f"{angle_deg:.2f} degrees (lead-in tolerance {tolerance})"
         )
+
+
+class HostError(InsertionError):
+    """``insert(host)`` named a host the part does not go into; the message names the right one."""
+
+    def __init__(self, part: str, host: str, design_host: str | None) -> None:
+        self.part, self.host, self.design_host = part, host, design_host
+        right = (
+            f"it goes into {design_host}, insert(host={design_host!r})"
+            if design_host
+            else "it has no host: it is placed, not inserted"
+        )
+        WorkcellError.__init__(self, f"cannot insert {part} into {host}: {right}")
 
 
 class FastenError(WorkcellError):

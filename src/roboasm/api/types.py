@@ -64,3 +64,8 @@ class LogEntry(_Frozen):
     joint_path: list[tuple[float, ...]] = Field(default_factory=list, description="Waypoints actually run.")
     result: Literal["ok", "error"]
     error: str | None = None
+    effects: dict[str, str] = Field(
+        default_factory=dict,
+        description="What the command did to parts: grasped, released (and rest: mated, placed or "
+        "dropped), seated.",
+    )

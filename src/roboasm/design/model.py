@@ -19,6 +19,7 @@ from roboasm.types import ASSEMBLY_FRAME, PartId, Pose, Vec3
 
 __all__ = [
     "SCHEMA_VERSION",
+    "THREADED_CLASSES",
     "Assembly",
     "BoundingBox",
     "Contact",
@@ -36,6 +37,8 @@ __all__ = [
 ]
 
 SCHEMA_VERSION: Literal["1.0"] = "1.0"
+THREADED_CLASSES = frozenset({"nut", "screw"})
+"""Part classes that are run down a thread onto their host rather than pushed home."""
 
 
 class _Model(BaseModel):

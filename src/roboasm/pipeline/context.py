@@ -6,14 +6,11 @@ themselves never import the workcell.
 
 from __future__ import annotations
 
-from roboasm.design.model import Assembly, Part
+from roboasm.design.model import THREADED_CLASSES, Assembly, Part
 from roboasm.facts import CellFacts, PartFact, RobotFact, ToolFact
 from roboasm.workcell.config import GripperConfig, WorkcellConfig
 
-__all__ = ["THREADED_CLASSES", "build_facts"]
-
-THREADED_CLASSES = frozenset({"nut", "screw"})
-"""Part classes that are run down a thread (Fasten, with a ratcheting tool) rather than pushed home."""
+__all__ = ["build_facts"]
 
 
 def build_facts(assembly: Assembly, config: WorkcellConfig) -> CellFacts:

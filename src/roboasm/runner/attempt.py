@@ -65,13 +65,13 @@ def evaluate(
     warnings = [f"line {f.line}: {f.message}" for f in report.findings if f.severity == "warning"]
     if not report.ok:
         return Verdict(False, "static", report.failure(source), script=path, warnings=warnings)
-    before = sim.snapshot()
+    before, mark = sim.snapshot(), len(sim.log)
     result = run_isolated(source, sim.workcell, limits)
     if result.stage != "returned":
         sim.restore(before)
         crashed = run_failure(result, source)
         return Verdict(False, crashed.stage, crashed, result, path, warnings)
-    unmet = verify_subtask(subtask, before, sim)
+    unmet = verify_subtask(subtask, before, sim, sim.log[mark:])
     if unmet is not None:
         sim.restore(before)
         return Verdict(False, "verify", unmet, result, path, warnings)

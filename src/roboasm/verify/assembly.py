@@ -7,7 +7,7 @@ degree), and the base part is clamped in the fixture.
 from __future__ import annotations
 
 from roboasm.types import Behavior, Subtask
-from roboasm.verify.postconditions import verify_subtask
+from roboasm.verify.postconditions import seat_failure
 from roboasm.workcell.sim import Simulation
 
 __all__ = ["assembly_problems"]
@@ -16,7 +16,6 @@ __all__ = ["assembly_problems"]
 def assembly_problems(sim: Simulation) -> list[str]:
     """What differs from the design (empty: the assembly is complete and correct)."""
     a = sim.layout.assembly
-    before = sim.snapshot()
     problems = []
     for step in a.sequence:
         if step.host is None:
@@ -24,7 +23,7 @@ def assembly_problems(sim: Simulation) -> list[str]:
         check = Subtask(
             id="s00", behavior=Behavior.INSERT, part=step.part, host=step.host, description="final check"
         )
-        failure = verify_subtask(check, before, sim)
+        failure = seat_failure(check, sim)
         if failure is not None:
             problems.append(failure.message.removeprefix("s00: "))
     if sim.cell.state.vise_clamped != a.base_part:

@@ -1,25 +1,31 @@
 """Postconditions per behavior, checked on the parent's trusted state after a script ran.
 
 A script that returned proves nothing: :func:`verify_subtask` checks that the subtask really
-happened (the part held, seated at its design pose on its host, the tool mounted, the TCP at the
-target...) and that nothing else in the cell moved. A failure is fed back like an exception,
-with numbers: ``Kingpin (part_02) is 14.2 mm short of its design pose on Base (part_01)``.
+happened -- by what its commands did (:mod:`roboasm.verify.happened`: only its part handled, let
+go only in a Release, nothing dropped), and by the end state (the part held, seated at its design
+pose on its host by this subtask's insert() or fasten() and still held until its Release, the tool
+mounted, the TCP at the target...) -- and that nothing else in the cell moved. A failure is fed
+back like an exception, with numbers:
+``Kingpin (part_02) is 14.2 mm short of its design pose on Base (part_01)``.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
+from roboasm.api.types import LogEntry
 from roboasm.failures import Failure
 from roboasm.types import Behavior, Subtask
+from roboasm.verify.happened import what_happened
+from roboasm.workcell.handling import REST_GAP
 from roboasm.workcell.sim import Simulation
 from roboasm.workcell.state import CellState
 
-__all__ = ["ANGLE_TOL_DEG", "DETECT_TOL", "POSITION_TOL", "verify_subtask"]
+__all__ = ["ANGLE_TOL_DEG", "DETECT_TOL", "POSITION_TOL", "seat_failure", "verify_subtask"]
 
 POSITION_TOL = 1e-3
 ANGLE_TOL_DEG = 1.0
@@ -28,7 +34,8 @@ _SYMMETRY = 0.16
 """A part is round about its insertion axis if its cross-section extents agree within this ratio."""
 
 Mat = NDArray[np.float64]
-Check = Callable[[Subtask, CellState, Simulation], "Failure | None"]
+Log = Sequence[LogEntry]
+Check = Callable[[Subtask, CellState, Simulation, Log], "Failure | None"]
 
 
 def _fail(subtask: Subtask, message: str, **fields: float | str) -> Failure:
@@ -76,8 +83,9 @@ def _at_clamp_pose(subtask: Subtask, sim: Simulation) -> Failure | None:
     return _fail(subtask, f"{_name(sim, subtask.part)} is {where}", offset_mm=round(offset * 1e3, 2))
 
 
-def _seated(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | None:
-    """The part sits at its design pose relative to its host (1 mm; 1 deg unless round)."""
+def seat_failure(subtask: Subtask, sim: Simulation) -> Failure | None:
+    """None if the part sits at its design pose relative to its host (1 mm; 1 deg unless round), or
+    the base part (no host) at its clamp pose; judged on the end state alone."""
     if subtask.host is None and subtask.part == sim.layout.assembly.base_part:
         return _at_clamp_pose(subtask, sim)
     if (missing := _required(subtask, "part", "host")) is not None:
@@ -112,16 +120,38 @@ def _seated(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | N
     )
 
 
-def _fastened(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | None:
-    seated = _seated(subtask, before, sim)
-    if seated is not None:
-        return seated
-    assert subtask.part is not None
-    if sim.cell.state.parts[subtask.part].reason != "mated":
-        return _fail(
-            subtask, f"{_name(sim, subtask.part)} is at its seat but was not run down its thread (fasten())"
-        )
-    return None
+def _placed(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:
+    """At its mate (or fixture) pose, and still held by the subtask's robot (Release lets go)."""
+    return seat_failure(subtask, sim) or _still_held(subtask, sim)
+
+
+def _inserted(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:
+    """Seated by this subtask's own insert() (or fasten()), and still held."""
+    return _placed(subtask, before, sim, log) or _seated_by(subtask, sim, log, ("insert", "fasten"))
+
+
+def _fastened(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:
+    """Run down its thread by this subtask's fasten(), and still held."""
+    return _placed(subtask, before, sim, log) or _seated_by(subtask, sim, log, ("fasten",))
+
+
+def _seated_by(subtask: Subtask, sim: Simulation, log: Log, commands: tuple[str, ...]) -> Failure | None:
+    if any(e.effects.get("seated") == subtask.part and e.effects.get("by") in commands for e in log):
+        return None
+    how = "run down its thread by fasten()" if commands == ("fasten",) else "inserted by insert()"
+    return _fail(subtask, f"{_name(sim, subtask.part)} is at its seat but was not {how} in this subtask")
+
+
+def _still_held(subtask: Subtask, sim: Simulation) -> Failure | None:
+    tool = sim.mounted(subtask.robot) if subtask.robot else None
+    held = None if tool is None else sim.handler.holding(tool) or sim.cell.state.gripping.get(tool)
+    if held == subtask.part:
+        return None
+    return _fail(
+        subtask,
+        f"{subtask.robot} no longer holds {_name(sim, subtask.part)} at the end of this "
+        f"{subtask.behavior.value}; keep holding it, the Release subtask lets go",
+    )
 
 
 def _held_by(sim: Simulation, robot: str | None) -> str | None:
@@ -129,7 +159,7 @@ def _held_by(sim: Simulation, robot: str | None) -> str | None:
     return sim.handler.holding(tool) if tool else None
 
 
-def _pick(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | None:
+def _pick(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:
     if (missing := _required(subtask, "part", "robot")) is not None:
         return missing
     held = _held_by(sim, subtask.robot)
@@ -141,7 +171,7 @@ def _pick(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | Non
     )
 
 
-def _move(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | None:
+def _move(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:
     if (missing := _required(subtask, "robot", "target")) is not None:
         return missing
     assert subtask.robot is not None and subtask.target is not None
@@ -163,7 +193,7 @@ def _move(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | Non
     )
 
 
-def _tool(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | None:
+def _tool(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:
     if (missing := _required(subtask, "robot", "tool")) is not None:
         return missing
     assert subtask.robot is not None
@@ -175,7 +205,7 @@ def _tool(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | Non
     )
 
 
-def _clamp(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | None:
+def _clamp(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:
     base = sim.layout.assembly.base_part
     clamped = sim.cell.state.vise_clamped
     return (
@@ -187,12 +217,27 @@ def _clamp(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | No
     )
 
 
-def _released(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | None:
-    held = _held_by(sim, subtask.robot)
-    return None if held is None else _fail(subtask, f"{subtask.robot} still holds {_name(sim, held)}")
+def _released(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:
+    """The robot holds nothing, and the part stayed where it was let go (it may settle REST_GAP)."""
+    tool = sim.mounted(subtask.robot) if subtask.robot else None
+    held = None if tool is None else sim.handler.holding(tool) or sim.cell.state.gripping.get(tool)
+    if held is not None:
+        return _fail(subtask, f"{subtask.robot} still holds {_name(sim, held)}")
+    if subtask.part is None:
+        return None
+    shift = float(
+        np.linalg.norm(sim.cell.part_pose(subtask.part)[:3, 3] - _positions(sim, before)[subtask.part])
+    )
+    if shift <= REST_GAP + POSITION_TOL:
+        return None
+    return _fail(
+        subtask,
+        f"{_name(sim, subtask.part)} moved {shift * 1e3:.1f} mm during its Release; let go where it is",
+        moved_mm=round(shift * 1e3, 2),
+    )
 
 
-def _home(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | None:
+def _home(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:
     if (missing := _required(subtask, "robot")) is not None:
         return missing
     assert subtask.robot is not None
@@ -207,7 +252,7 @@ def _home(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | Non
     )
 
 
-def _detect(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | None:
+def _detect(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:
     if (missing := _required(subtask, "part")) is not None:
         return missing
     assert subtask.part is not None
@@ -226,8 +271,8 @@ CHECKS: dict[Behavior, Check] = {
     Behavior.DETECT: _detect,
     Behavior.PICK: _pick,
     Behavior.MOVE: _move,
-    Behavior.PLACE: _seated,
-    Behavior.INSERT: _seated,
+    Behavior.PLACE: _placed,
+    Behavior.INSERT: _inserted,
     Behavior.FASTEN: _fastened,
     Behavior.CHANGE_TOOL: _tool,
     Behavior.CLAMP: _clamp,
@@ -251,13 +296,18 @@ def _movers(subtask: Subtask, before: CellState, sim: Simulation) -> set[str]:
     return moved
 
 
+def _positions(sim: Simulation, state: CellState) -> dict[str, NDArray[np.float64]]:
+    """Every part's world position in ``state`` (the simulation is left as it was)."""
+    now = sim.cell.state
+    sim.cell.apply(state.copy_deep())
+    positions = {p: sim.cell.part_pose(p)[:3, 3].copy() for p in state.parts}
+    sim.cell.apply(now)
+    return positions
+
+
 def _nothing_else_moved(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | None:
     allowed = _movers(subtask, before, sim)
-    now = sim.cell.state
-    sim.cell.apply(before.copy_deep())
-    old = {p: sim.cell.part_pose(p)[:3, 3].copy() for p in before.parts}
-    sim.cell.apply(now)
-    for part, position in old.items():
+    for part, position in _positions(sim, before).items():
         shift = float(np.linalg.norm(sim.cell.part_pose(part)[:3, 3] - position))
         if part not in allowed and shift > POSITION_TOL:
             return _fail(
@@ -269,6 +319,11 @@ def _nothing_else_moved(subtask: Subtask, before: CellState, sim: Simulation) ->
     return None
 
 
-def verify_subtask(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | None:
-    """None if ``subtask`` really happened between ``before`` and the simulation's current state."""
-    return CHECKS[subtask.behavior](subtask, before, sim) or _nothing_else_moved(subtask, before, sim)
+def verify_subtask(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:
+    """None if ``subtask`` really happened: by what its commands (``log``) did, and between ``before``
+    and the simulation's current state."""
+    return (
+        what_happened(subtask, sim, log)
+        or CHECKS[subtask.behavior](subtask, before, sim, log)
+        or _nothing_else_moved(subtask, before, sim)
+    )

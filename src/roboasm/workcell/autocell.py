@@ -27,9 +27,8 @@ import numpy as np
 import tomli_w
 from numpy.typing import NDArray
 
-from roboasm.design.model import Assembly
+from roboasm.design.model import THREADED_CLASSES, Assembly
 from roboasm.errors import ConfigError
-from roboasm.pipeline.context import THREADED_CLASSES
 from roboasm.planner.scripts import SLENDER
 from roboasm.types import Pose
 from roboasm.workcell.config import GraspConfig, GripperConfig, PoseSpec, ViseConfig, WorkcellConfig

@@ -19,7 +19,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from roboasm.api.errors import FastenError, GraspError, InsertionError, NameNotFoundError, ToolError
+from roboasm.api.errors import (
+    FastenError,
+    GraspError,
+    HostError,
+    InsertionError,
+    NameNotFoundError,
+    ToolError,
+)
+from roboasm.design.model import THREADED_CLASSES
 from roboasm.types import Pose
 from roboasm.workcell.state import Attachment
 
@@ -33,7 +41,10 @@ REST_GAP = 0.003
 LEAD_IN_MM = 1.0
 LEAD_IN_ANGLE_DEG = 2.0
 THREAD_START = 0.02
-"""A nut within this distance (m) of its seat, on its bolt's axis, has a started thread."""
+"""A nut within this distance (m) of its seat, on its bolt's axis, has a started thread; pushed
+with insert(), it goes no further than this."""
+_SLACK = 1e-6
+"""Rounding slack (m) in comparisons of distances along an axis."""
 
 Mat = NDArray[np.float64]
 
@@ -92,6 +103,7 @@ class Handler:
         )
         fingers = dict(state.fingers) | {tool: width}
         self.sim.cell.apply(state.model_copy(update={"parts": parts, "fingers": fingers}))
+        self.sim.note(grasped=part)
 
     def _can_hold(self, tool: str, part: str) -> None:
         spec, info = self.sim.layout.config.gripper(tool), self.sim.layout.assembly.part(part)
@@ -148,7 +160,10 @@ class Handler:
         if part is None:
             gripping = {t: p for t, p in state.gripping.items() if t != tool}
             self.sim.cell.apply(state.model_copy(update={"fingers": fingers, "gripping": gripping}))
-            return "mated" if tool in state.gripping else None
+            if tool not in state.gripping:
+                return None
+            self.sim.note(released=state.gripping[tool], rest="mated")
+            return "mated"
         pose = self.sim.cell.part_pose(part)
         fall = self._fall(part, pose)
         pose[2, 3] -= fall
@@ -158,6 +173,7 @@ class Handler:
         }
         dropped = state.dropped + ([part] if reason == "dropped" else [])
         self.sim.cell.apply(state.model_copy(update={"parts": parts, "fingers": fingers, "dropped": dropped}))
+        self.sim.note(released=part, rest=reason, fell_mm=f"{fall * 1e3:.1f}")
         return reason
 
     def _fall(self, part: str, pose: Mat) -> float:
@@ -215,6 +231,7 @@ class Handler:
         self._known_part(host)
         if part is None:
             raise ToolError(f"{tool} holds nothing to insert")
+        self._design_host(part, host)
         if fasten and not self.sim.layout.config.gripper(tool).ratcheting:
             raise FastenError(f"{tool} cannot run a nut down a thread; mount a ratcheting gripper")
         m = self.mate(part, host)
@@ -223,7 +240,9 @@ class Handler:
             raise InsertionError(part, host, m.lateral_mm, m.angle_deg, tolerance)
         if fasten:
             self._started(tool, part, host, m)
-        travel = m.remaining if distance is None else min(distance, m.remaining)
+        # pushed, a threaded part goes no further than where its thread starts
+        reach = m.remaining if fasten or not self.threaded(part) else max(0.0, m.remaining - THREAD_START)
+        travel = reach if distance is None else max(0.0, min(distance, reach))
         tcp = self.sim.cell.tcp(tool).copy()
         tcp[:3, 3] += travel * m.axis
         extra = {frozenset((f"part/{part}", f"part/{host}"))}
@@ -232,12 +251,26 @@ class Handler:
             for n in self.sim.cell._index.design_contacts.get(part, set())
         }
         self.sim.move_linear(robot, Pose.from_matrix(tcp), path, extra=extra)
-        if distance is None or distance >= m.remaining - 1e-6:
+        if travel >= m.remaining - _SLACK:
             self._seat(tool, part, host, m.target)
+            self.sim.note(seated=part, host=host, by="fasten" if fasten else "insert")
+
+    def threaded(self, part: str) -> bool:
+        """True if ``part`` runs down a thread onto its host (a nut or screw with a host)."""
+        step = self.step.get(part)
+        info = self.sim.layout.assembly.part(part)
+        return step is not None and step.host is not None and info.part_class in THREADED_CLASSES
+
+    def _design_host(self, part: str, host: str) -> None:
+        """HostError unless ``host`` is the part's host in the assembly sequence."""
+        step = self.step.get(part)
+        want = step.host if step is not None else None
+        if want != host:
+            raise HostError(part, host, want)
 
     def _started(self, tool: str, part: str, host: str, m: Mate) -> None:
         del tool
-        if m.remaining > THREAD_START:
+        if m.remaining > THREAD_START + _SLACK:
             raise FastenError(
                 f"no started thread: {part} is {m.remaining * 1e3:.1f} mm from its seat on {host}; "
                 f"insert it onto the end of the thread first (within {THREAD_START * 1e3:.0f} mm)"

@@ -43,6 +43,7 @@ class Simulation:
         self.cell = Cell(layout, state)
         self.layout = layout
         self.log: list[LogEntry] = []
+        self._effects: list[dict[str, str]] = []
         self.arms = {r.name: motion.ArmModel(r.name, self.cell.base(r.name)) for r in layout.config.robots}
         self.handler = Handler(self)
         self.vision = Vision(self)
@@ -63,13 +64,20 @@ class Simulation:
         """Run one command as a transaction; yields a list to collect the joint path into."""
         before = self.snapshot()
         path: list[Sequence[float]] = []
+        self._effects.append({})
         try:
             yield path
         except WorkcellError as exc:
             self.restore(before)
+            self._effects.pop()
             self._record(robot, name, args, path, exc)
             raise
-        self._record(robot, name, args, path, None)
+        self._record(robot, name, args, path, None, effects=self._effects.pop())
+
+    def note(self, **effects: str) -> None:
+        """Record what the running command did to parts (``grasped=part_03``) in its log entry."""
+        if self._effects:
+            self._effects[-1].update(effects)
 
     def _record(
         self,
@@ -78,6 +86,8 @@ class Simulation:
         args: dict[str, Any],
         path: list[Sequence[float]],
         exc: Exception | None,
+        *,
+        effects: dict[str, str] | None = None,
     ) -> None:
         entry = LogEntry(
             index=len(self.log),
@@ -87,6 +97,7 @@ class Simulation:
             joint_path=[tuple(float(v) for v in q) for q in path],
             result="error" if exc else "ok",
             error=f"{type(exc).__name__}: {exc}" if exc else None,
+            effects=effects or {},
         )
         self.log.append(entry)
 
