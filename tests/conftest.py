@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import os
 import sys
 from pathlib import Path
 from types import ModuleType
@@ -11,6 +12,11 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 TRUCK = ROOT / "examples" / "skateboard_truck"
+
+CANARY = "roboasm-canary-7f3a9c"
+os.environ["ROBOASM_TEST_SECRET"] = CANARY
+"""A secret every process of the session inherits, set before any fork server starts: no isolated
+script may see it (``test_runner_isolation`` checks every run's output for it)."""
 
 
 def load_make_truck() -> ModuleType:

@@ -5,27 +5,29 @@ These call the runner directly, skipping the static checks: the runner must hold
 
 from __future__ import annotations
 
+import fcntl
 import os
 import socket
 import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 
+from roboasm.runner import host
 from roboasm.runner.host import Limits, run_isolated
 from roboasm.workcell.layout import load_layout
 from roboasm.workcell.sim import Simulation
 
-from .conftest import TRUCK
+from .conftest import CANARY, TRUCK
 
-CANARY = "roboasm-canary-7f3a9c"
 FAST = Limits(wall_seconds=8, cpu_seconds=2)
 
 
 @pytest.fixture(scope="module")
 def sim() -> Simulation:
-    os.environ["ROBOASM_TEST_SECRET"] = CANARY
     return Simulation(load_layout(TRUCK))
 
 
@@ -38,8 +40,8 @@ def _mode(request: pytest.FixtureRequest) -> None:
     MODE["fork_server"] = bool(request.param)
 
 
-def _run(sim: Simulation, source: str, limits: Limits = FAST):  # type: ignore[no-untyped-def]
-    result = run_isolated(source, sim.workcell, limits, fork_server=MODE["fork_server"])
+def _run(sim: Simulation, source: str, limits: Limits = FAST, folder: Path | None = None):  # type: ignore[no-untyped-def]
+    result = run_isolated(source, sim.workcell, limits, folder, fork_server=MODE["fork_server"])
     assert CANARY not in result.stdout + result.stderr + result.message
     return result
 
@@ -78,9 +80,29 @@ def main(workcell):
     assert "unreachable position" in result.message
 
 
-def test_secrets_in_the_environment_are_not_passed_on(sim: Simulation) -> None:
-    result = _run(sim, "import os\ndef main(workcell):\n    print(dict(os.environ))\n")
-    assert result.stage == "returned" and "ROBOASM_TEST_SECRET" not in result.stdout
+@pytest.fixture
+def own_fork_server(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
+    """A fork server of this test's own, started on first use with the environment as it is now."""
+    fresh: list[Any] = []
+    monkeypatch.setattr(host, "_ZYGOTE", fresh)
+    yield
+    for zygote in fresh:
+        zygote.close()
+
+
+def test_secrets_in_the_environment_are_not_passed_on(
+    sim: Simulation, monkeypatch: pytest.MonkeyPatch, own_fork_server: None
+) -> None:
+    monkeypatch.setenv("ROBOASM_TEST_SECRET", CANARY)
+    result = run_isolated(
+        "import os\ndef main(workcell):\n    print(sorted(os.environ.items()))\n",
+        sim.workcell,
+        FAST,
+        fork_server=MODE["fork_server"],
+    )
+    assert result.stage == "returned", result.message
+    assert "'HOME'" in result.stdout, result.stdout  # the environment was really printed
+    assert "ROBOASM_TEST_SECRET" not in result.stdout and CANARY not in result.stdout
 
 
 def test_the_parent_process_is_invisible(sim: Simulation) -> None:
@@ -156,25 +178,58 @@ def test_printing_a_fake_verdict_is_just_output(sim: Simulation) -> None:
     assert result.stage == "raised" and result.error_type == "RuntimeError"
 
 
-def test_no_process_outlives_its_run(sim: Simulation) -> None:
-    marker = "roboasm-orphan-5e1d"
-    source = f"""import os, time
+def test_no_process_outlives_its_run(sim: Simulation, tmp_path: Path) -> None:
+    """A detached grandchild, alive and holding a lock in the run folder as `main` returns, dies with it."""
+    source = """import fcntl, os, time
 def main(workcell):
-    if os.fork() == 0:
+    first = os.fork()
+    if first == 0:
         os.setsid()
         if os.fork() == 0:
-            os.execv('/bin/sleep', ['/bin/sleep', '30', '{marker}'])
+            lock = os.open('lock', os.O_RDWR | os.O_CREAT)
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            os.closerange(0, lock)
+            os.closerange(lock + 1, 4096)
+            os.close(os.open('ready', os.O_WRONLY | os.O_CREAT))
+            for _ in range(600):
+                if os.path.exists('stop'):
+                    break
+                time.sleep(0.1)
+            os._exit(0)
         os._exit(0)
-    time.sleep(0.3)
-"""
-    result = _run(sim, source, Limits(wall_seconds=5, cpu_seconds=2))
-    time.sleep(0.3)
-    alive = [p for p in os.listdir("/proc") if p.isdigit() and marker.encode() in _cmdline(p)]
-    assert result.stage in ("returned", "raised") and alive == []
-
-
-def _cmdline(pid: str) -> bytes:
+    os.waitpid(first, 0)
+    for _ in range(200):
+        if os.path.exists('ready'):
+            break
+        time.sleep(0.05)
+    probe = os.open('lock', os.O_RDWR)
     try:
-        return Path(f"/proc/{pid}/cmdline").read_bytes()
-    except OSError:
-        return b""
+        fcntl.flock(probe, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        print('the grandchild is gone')
+    except BlockingIOError:
+        print('the grandchild holds the lock')
+"""
+    try:
+        result = _run(sim, source, Limits(wall_seconds=20, cpu_seconds=4), folder=tmp_path)
+        assert result.stage == "returned", result.message + result.stderr
+        assert "the grandchild holds the lock" in result.stdout, result.stdout
+        assert _lock_is_free(tmp_path / "lock"), "the grandchild outlived its run"
+    finally:
+        (tmp_path / "stop").touch()  # lets a surviving grandchild end itself
+
+
+def _lock_is_free(path: Path, patience: float = 5.0) -> bool:
+    """Whether nobody holds ``path``'s lock; a dying holder gets ``patience`` seconds to let go."""
+    fd = os.open(path, os.O_RDWR)
+    try:
+        deadline = time.monotonic() + patience
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                return True
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    return False
+                time.sleep(0.05)
+    finally:
+        os.close(fd)
