@@ -27,7 +27,7 @@ from roboasm.experiments.gripper_selection import (
 )
 from roboasm.experiments.templates import render
 from roboasm.facts import CellFacts
-from roboasm.llm.base import Message, Provider, ProviderError, Reply, Usage
+from roboasm.llm.base import Message, Provider
 from roboasm.llm.openai_provider import OpenAIProvider
 from roboasm.pipeline.context import build_facts
 from roboasm.planner import NOTICE, BuiltinPlanner
@@ -78,36 +78,10 @@ def main(workcell: Workcell) -> None:
 ```'''
 
 
-class _WithQuestions:
-    """The built-in planner with the experiments' hook, until ``planner/provider.py`` calls it itself."""
-
-    def __init__(self, planner: BuiltinPlanner) -> None:
-        self.planner = planner
-
-    @property
-    def name(self) -> str:
-        return self.planner.name
-
-    def complete(self, messages: list[Message]) -> Reply:
-        text = answer_question(messages)
-        if text is None:
-            return self.planner.complete(messages)
-        return Reply(text=text, model=NOTICE, usage=Usage())
-
-
-def _hooked(planner: BuiltinPlanner) -> bool:
-    """True if the planner itself answers a gripper question."""
-    question = block(GRIPPER_HEADING, {"part": {"class": "x"}, "tools": [{"name": "t", "holds": ["x"]}]})
-    try:
-        return parse_choice(planner.complete([Message(role="user", content=question)]).text) == "t"
-    except ProviderError:
-        return False
-
-
 @pytest.fixture(scope="module")
 def builtin() -> Provider:
-    planner = BuiltinPlanner()
-    return planner if _hooked(planner) else _WithQuestions(planner)
+    """The shipped built-in planner, as ``--llm builtin`` uses it: it answers the experiments itself."""
+    return BuiltinPlanner()
 
 
 @pytest.fixture(autouse=True)
@@ -295,7 +269,7 @@ def test_a_scripted_model_does_the_steps_after_one_bad_reply(builtin: Provider) 
     assert steps[0].subtasks[0].attempts == 2 and not server.script
 
 
-def test_the_hook_in_the_planner() -> None:
-    if not _hooked(BuiltinPlanner()):
-        pytest.skip("planner/provider.py does not call planner.questions.answer_question yet")
-    assert _hooked(BuiltinPlanner())
+def test_the_planner_answers_a_gripper_question_itself() -> None:
+    question = block(GRIPPER_HEADING, {"part": {"class": "x"}, "tools": [{"name": "t", "holds": ["x"]}]})
+    reply = BuiltinPlanner().complete([Message(role="user", content=question)])
+    assert parse_choice(reply.text) == "t" and reply.model == NOTICE
