@@ -11,8 +11,10 @@ Each request takes the next step of the script:
 * a callable: called with the request's messages as ``(role, text)`` pairs (see :func:`wire_messages`),
   it returns one of the above -- a model on the wire that sees exactly what was sent.
 
-Every request is logged (path, headers without credentials, JSON body) so tests can check exactly
-what went over the wire. Point the OpenAI SDK at ``server.url`` (``.../v1``), the Anthropic SDK at
+Every request is logged as it really arrived (path, every header, JSON body) with the times it
+arrived and was answered (``time.monotonic()``), so tests can check exactly what went over the wire
+and how many requests were in flight at once (:func:`most_in_flight`; :meth:`FakeLLM.gather` holds
+a request until that many are). Point the OpenAI SDK at ``server.url`` (``.../v1``), the Anthropic SDK at
 ``server.root`` (it adds ``/v1/messages`` itself).
 """
 
@@ -20,10 +22,11 @@ from __future__ import annotations
 
 import json
 import threading
+import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any
 
-__all__ = ["ANTHROPIC_USAGE", "OPENAI_USAGE", "SDK_PROVIDERS", "FakeLLM", "wire_messages"]
+__all__ = ["ANTHROPIC_USAGE", "OPENAI_USAGE", "SDK_PROVIDERS", "FakeLLM", "most_in_flight", "wire_messages"]
 
 OPENAI_USAGE = {
     "prompt_tokens": 11,
@@ -37,7 +40,6 @@ ANTHROPIC_USAGE = {
     "cache_read_input_tokens": 4,
     "cache_creation_input_tokens": 2,
 }
-_SECRET_HEADERS = {"authorization", "x-api-key"}
 
 
 class FakeLLM:
@@ -47,6 +49,8 @@ class FakeLLM:
         self.script: list[Any] = list(script)
         self.log: list[dict[str, Any]] = []
         self._stopped = threading.Event()
+        self._flight = threading.Condition()
+        self.in_flight = 0
         self._server = ThreadingHTTPServer(("127.0.0.1", 0), _handler(self))
         self.root = f"http://127.0.0.1:{self._server.server_address[1]}"
         self.url = f"{self.root}/v1"
@@ -54,6 +58,24 @@ class FakeLLM:
     def next_step(self) -> Any:
         """The next scripted step (a placeholder text once the script is used up)."""
         return self.script.pop(0) if self.script else "no more scripted replies"
+
+    def gather(self, count: int, timeout: float) -> bool:
+        """Hold the calling request until ``count`` requests are in flight at once; False on timeout."""
+        with self._flight:
+            return self._flight.wait_for(lambda: self.in_flight >= count, timeout)
+
+    def _arrive(self, entry: dict[str, Any]) -> None:
+        with self._flight:
+            entry["arrived"] = time.monotonic()
+            self.log.append(entry)
+            self.in_flight += 1
+            self._flight.notify_all()
+
+    def _leave(self, entry: dict[str, Any]) -> None:
+        with self._flight:
+            entry["finished"] = time.monotonic()
+            self.in_flight -= 1
+            self._flight.notify_all()
 
     def wait(self, seconds: float) -> bool:
         """Sleep up to ``seconds``; False when the server stopped meanwhile."""
@@ -73,8 +95,15 @@ def _handler(owner: FakeLLM) -> type[BaseHTTPRequestHandler]:
     class Handler(BaseHTTPRequestHandler):
         def do_POST(self) -> None:
             body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
-            headers = {k.lower(): v for k, v in self.headers.items() if k.lower() not in _SECRET_HEADERS}
-            owner.log.append({"path": self.path, "headers": headers, "body": body})
+            headers = {k.lower(): v for k, v in self.headers.items()}
+            entry = {"path": self.path, "headers": headers, "body": body}
+            owner._arrive(entry)
+            try:
+                self._answer(body)
+            finally:
+                owner._leave(entry)
+
+        def _answer(self, body: dict[str, Any]) -> None:
             if not self.path.endswith(("/messages", "/chat/completions")):
                 self._json(404, {"error": {"message": f"no route {self.path}", "type": "not_found"}})
                 return
@@ -125,6 +154,19 @@ def _handler(owner: FakeLLM) -> type[BaseHTTPRequestHandler]:
             return
 
     return Handler
+
+
+def most_in_flight(log: list[dict[str, Any]]) -> int:
+    """The most requests of ``log`` that were in flight at one time (from their arrival and finish times)."""
+    events = sorted(
+        [(e["arrived"], 1) for e in log] + [(e.get("finished", float("inf")), -1) for e in log],
+        key=lambda event: (event[0], event[1]),  # at a tie, one leaving before one arriving
+    )
+    most = now = 0
+    for _, step in events:
+        now += step
+        most = max(most, now)
+    return most
 
 
 def _error(api: str, status: int) -> dict[str, Any]:

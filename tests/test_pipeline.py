@@ -7,10 +7,12 @@ the workcell, the isolated runner, the verifier and the SQLite store are all rea
 from __future__ import annotations
 
 import json
+import re
 import signal
 import sqlite3
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -19,12 +21,13 @@ import pytest
 from roboasm.cli import main
 from roboasm.llm.base import Message
 from roboasm.pipeline.budget import RunOptions
-from roboasm.pipeline.jobs import list_runs, replay_run, resume_run, start_run
+from roboasm.pipeline.jobs import RunOutcome, list_runs, replay_run, resume_run, start_run
+from roboasm.pipeline.records import RunRecord
 from roboasm.pipeline.store import RunStore
 from roboasm.planner import BuiltinPlanner
 
 from .conftest import ROOT, TRUCK
-from .fake_llm_server import FakeLLM
+from .fake_llm_server import FakeLLM, most_in_flight
 
 PULLEY = ROOT / "examples" / "pulley_block"
 TASK = "Assemble the pulley block"
@@ -185,31 +188,94 @@ def main(workcell: Workcell) -> None:
 """
 
 
+class _Model:
+    """A model on the wire that answers like the built-in planner and numbers its replies.
+
+    Every script it writes starts with ``# request N`` (N counts its requests from 0), and
+    :attr:`requests` says, per N, which subtask was asked for (None: the plan) and whether the
+    rollback note was in the question. With ``blocking``, s05's Release leaves its robot turned over
+    the work area until it is told it was in the way. With ``gather``, the first ``gather`` script
+    requests are each held until that many are in flight at once (:attr:`gathered` says if they were).
+    """
+
+    def __init__(self, *, blocking: bool = False, gather: int = 0) -> None:
+        self.blocking, self.gather = blocking, gather
+        self.server: FakeLLM | None = None
+        self.requests: list[tuple[str | None, bool]] = []
+        self.gathered: list[bool] = []
+        self._lock = threading.Lock()
+
+    def __call__(self, pairs: list[tuple[str, str]]) -> str:
+        messages = [Message(role=r, content=t) for r, t in pairs]  # type: ignore[arg-type]
+        user = [m.content for m in messages if m.role == "user"]
+        task = next((u for u in user if "## Subtask (JSON)" in u), "")
+        subtask = json.loads(task.split("```json\n")[1].split("\n```")[0]) if task else None
+        with self._lock:
+            number = len(self.requests)
+            self.requests.append((subtask["id"] if subtask else None, "in the way" in task))
+            hold = subtask is not None and len(self.gathered) < self.gather
+            if hold:
+                self.gathered.append(False)
+                slot = len(self.gathered) - 1
+        if hold:
+            assert self.server is not None
+            self.gathered[slot] = self.server.gather(self.gather, timeout=10)
+        if self.blocking and subtask and subtask["id"] == "s05" and "in the way" not in task:
+            text = f"```python\n{BLOCKING_RELEASE.format(robot=subtask['robot'], turn=-1.2)}```"
+        else:
+            cut = next(k for k, m in enumerate(messages) if m.content == task) if task else len(messages)
+            text = BuiltinPlanner().complete(messages[: cut + 1]).text  # ignores feedback: never parks
+        return text.replace("```python\n", f"```python\n# request {number}\n", 1)
+
+
+def _tag(reply: str) -> int | None:
+    """The request number a reply of :class:`_Model` carries."""
+    found = re.search(r"^# request (\d+)$", reply, flags=re.M)
+    return int(found.group(1)) if found else None
+
+
+def _run_on_the_wire(model: _Model, out: Path, options: RunOptions) -> tuple[RunOutcome, FakeLLM]:
+    with FakeLLM([model] * 300) as server:
+        model.server = server
+        outcome = start_run(PULLEY, TASK, f"openai-compatible:fake@{server.url}", out, options)
+    return outcome, server
+
+
+def test_parallel_requests_are_in_flight_at_once(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("OPENAI_API_KEY", "test-key")
+    limits = FAST.model_copy(update={"max_calls": 7})
+    model = _Model(gather=3)
+    three, server = _run_on_the_wire(model, tmp_path / "three", limits.model_copy(update={"parallel": 3}))
+    assert model.gathered == [True, True, True], "three script requests were never in flight at once"
+    assert most_in_flight(server.log) == 3 and len(server.log) == 7
+    one, alone = _run_on_the_wire(_Model(), tmp_path / "one", limits)
+    assert most_in_flight(alone.log) == 1 and len(alone.log) == 7
+    assert len(three.record.verified()) == len(one.record.verified()) == 6
+
+
+def test_the_call_limit_holds_with_replies_prefetched(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("OPENAI_API_KEY", "test-key")
+    options = FAST.model_copy(update={"max_calls": 6, "parallel": 3})
+    outcome, server = _run_on_the_wire(_Model(), tmp_path / "r", options)
+    record = outcome.record
+    assert record.status == "stopped" and "model-call limit reached (6 of 6)" in record.stop_reason
+    assert len(server.log) == 6, "a prefetched request went over the limit"
+    assert len(record.verified()) == 5  # one call planned, five scripts verified, as without prefetching
+    assert outcome.record.totals()["model_calls"] == 6
+
+
 def test_a_subtask_blocked_by_an_earlier_one_rolls_back(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """An early Release leaves its robot over the work; the other robot's next motion fails; the Release
     is written again (told why) and the rest follows."""
 
-    def model(pairs: list[tuple[str, str]]) -> str:
-        messages = [Message(role=r, content=t) for r, t in pairs]  # type: ignore[arg-type]
-        user = [m.content for m in messages if m.role == "user"]
-        task = next((u for u in user if "## Subtask (JSON)" in u), "")
-        if '"behavior":"Release"' in task and '"id":"s05"' in task and "in the way" not in task:
-            robot = json.loads(task.split("```json\n")[1].split("\n```")[0])["robot"]
-            return f"```python\n{BLOCKING_RELEASE.format(robot=robot, turn=-1.2)}```"
-        cut = next(k for k, m in enumerate(messages) if task and m.content == task) if task else len(messages)
-        return BuiltinPlanner().complete(messages[: cut + 1]).text  # ignores feedback: never parks
-
     monkeypatch.setenv("OPENAI_API_KEY", "test-key")
-    with FakeLLM([model] * 200) as server:
-        outcome = start_run(
-            PULLEY,
-            TASK,
-            f"openai-compatible:fake@{server.url}",
-            tmp_path / "r",
-            FAST.model_copy(update={"max_attempts": 2}),
-        )
+    outcome, _ = _run_on_the_wire(
+        _Model(blocking=True), tmp_path / "r", FAST.model_copy(update={"max_attempts": 2})
+    )
     record = outcome.record
     assert outcome.ok, record.stop_reason
     release = record.steps[4]
@@ -217,3 +283,37 @@ def test_a_subtask_blocked_by_an_earlier_one_rolls_back(
     assert "in the way" in json.dumps([m.model_dump() for m in release.attempts[-1].messages])
     blocked = [s for s in record.steps if any(not a.passed for a in s.attempts) and s.position > 4]
     assert blocked and "collision" in blocked[0].attempts[0].feedback
+
+
+def test_a_rollback_under_parallel_uses_no_reply_fetched_before_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Replies prefetched for the steps after the rewritten one were asked without its new script in
+    place: the rollback drops them, and every step after it is asked again."""
+    monkeypatch.setenv("OPENAI_API_KEY", "test-key")
+    model = _Model(blocking=True)
+    options = FAST.model_copy(update={"max_attempts": 2, "parallel": 3})
+    outcome, _ = _run_on_the_wire(model, tmp_path / "r", options)
+    record = outcome.record
+    assert outcome.ok, record.stop_reason
+    redo = next(n for n, (step, told) in enumerate(model.requests) if told)  # s05 written again
+    assert model.requests[redo][0] == "s05"
+    blocked = next(s for s in record.steps if s.position > 4 and any(not a.passed for a in s.attempts))
+    before = {n: step for n, (step, _) in enumerate(model.requests[:redo])}
+    dropped = {
+        n for n, step in before.items() if step is not None and _position(record, step) > blocked.position
+    }
+    assert dropped, "no reply was prefetched past the blocked step: nothing to drop"
+    used = {
+        _tag(a.reply): (s, a) for s in record.steps for a in s.attempts if a.model != "reused verified script"
+    }
+    assert not dropped & used.keys(), "a reply prefetched before the rollback was judged after it"
+    assert [(a.passed, _tag(a.reply) is not None and _tag(a.reply) > redo) for a in blocked.attempts] == [
+        (False, False),
+        (False, False),
+        (True, True),
+    ]
+
+
+def _position(record: RunRecord, step: str) -> int:
+    return next(s.position for s in record.steps if s.subtask.id == step)
