@@ -16,6 +16,7 @@ import openai  # noqa: F401  (its import is paid at collection, not inside a tes
 import pytest
 
 from roboasm.api.types import LogEntry
+from roboasm.cli import main
 from roboasm.errors import InputError
 from roboasm.experiments.assembly import PAPER_STEPS, run_assembly_experiment
 from roboasm.experiments.blocks import GRIPPER_HEADING, POSITIONS_HEADING, block, find_block, parse_choice
@@ -159,6 +160,37 @@ def test_a_scripted_model_right_in_gld_and_right_in_dld_only_after_a_retry(facts
         m["content"] for e in server.log for m in e["body"]["messages"][-1:] if "wrong" in m["content"]
     ]
     assert set(retries) == {render("gripper_retry.j2")}, "the feedback says only that the choice was wrong"
+
+
+def test_the_command_exits_0_once_its_table_is_saved(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    main(["experiment", "gripper-selection", "--trials", "1", "--out", str(tmp_path / "t")])  # no SystemExit
+    out = capsys.readouterr().out.splitlines()
+    assert f"wrote {tmp_path / 't' / 'gripper_selection.csv'}" in out
+    assert len(list(csv.DictReader((tmp_path / "t" / "gripper_selection.csv").open()))) == 8
+
+
+def test_the_command_exits_1_when_no_table_can_be_made(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with FakeLLM([500] * 20) as server, pytest.raises(SystemExit) as stop:
+        llm = f"openai-compatible:m@{server.url}"
+        main(["experiment", "gripper-selection", "--llm", llm, "--trials", "1", "--out", str(tmp_path / "t")])
+    err = capsys.readouterr().err.splitlines()
+    assert stop.value.code == 1
+    assert len(err) == 1 and err[0].startswith(f"roboasm: error: {llm}: InternalServerError"), err
+    assert not (tmp_path / "t").exists()
+
+
+def test_the_command_exits_2_on_a_design_it_cannot_read(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as stop:
+        main(["experiment", "assembly", "--design", str(tmp_path), "--out", str(tmp_path / "t")])
+    err = capsys.readouterr().err.splitlines()
+    assert stop.value.code == 2 and len(err) == 1 and "no assembly.json" in err[0], err
+    assert not (tmp_path / "t").exists()
 
 
 def test_bad_counts_are_one_line_input_errors(builtin: Provider) -> None:

@@ -3,6 +3,8 @@ planner: a verified run without any hand edit, and a readable reachability repor
 
 from __future__ import annotations
 
+import json
+import re
 from collections.abc import Callable
 from pathlib import Path
 
@@ -20,13 +22,18 @@ from .conftest import ROOT
 
 
 def test_the_users_cell_and_what_it_cannot_hold(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """With the truck's cell (no small gripper, no screwdriver) the washers and screws are named, with why."""
+    """With the truck's cell (no small gripper, no plate gripper) the pins and plates are named, with why."""
     design = GENERATORS["dowel_plate"](tmp_path / "plate.step", 2)
     truck_cell = ROOT / "examples" / "skateboard_truck" / "workcell.toml"
-    main(["init", str(design.path), "--out", str(tmp_path / "plate"), "--workcell", str(truck_cell)])
+    with pytest.raises(SystemExit) as stop:
+        main(["init", str(design.path), "--out", str(tmp_path / "plate"), "--workcell", str(truck_cell)])
     err = capsys.readouterr().err
-    assert "no gripper can hold" in err and "pin" in err
-    assert "next: roboasm run" not in err
+    assert stop.value.code == 1
+    unheld = re.findall(r"^no gripper can hold (part_\d+): no gripper holds class '(\w+)'", err, flags=re.M)
+    descriptions = yaml.safe_load((tmp_path / "plate" / "descriptions.yaml").read_text())
+    classes = sorted(entry["class"] for entry in descriptions.values())
+    assert sorted(klass for _, klass in unheld) == ["pin", "pin", "plate", "plate"] == classes
+    assert "next: roboasm run" not in err and err.splitlines()[-1].startswith("not ready: ")
     cell = (tmp_path / "plate" / "workcell.toml").read_text()
     assert "kingpin_gripper" in cell and "small_gripper" not in cell
 
@@ -49,7 +56,12 @@ def test_init_then_run_assembles_a_new_design(kind: str, seed: int, tmp_path: Pa
     assert report.parts == design.part_count and not report.unholdable and not report.problems, report.lines()
     descriptions = yaml.safe_load((folder / "descriptions.yaml").read_text())
     assert all(entry["guess"] for entry in descriptions.values())
-    assert (folder / "reachability.txt").read_text().count("ok") >= design.part_count
+    reach = json.loads((folder / "reachability.json").read_text())
+    slots = {r["part"]: any(x["ok"] for x in r["robots"]) for r in reach["rows"] if r["kind"] == "slot"}
+    assert len(slots) == design.part_count and all(slots.values()) and reach["problems"] == []
+    assert all(any(x["ok"] for x in r["robots"]) for r in reach["rows"])
+    last = (folder / "reachability.txt").read_text().splitlines()[-1]
+    assert last.startswith("every target is reached by at least one robot"), last
     if kind == "shaft_wheels":  # the wheels pass just above the block's foot: it stands on a riser
         assert 'clamp = "chuck"' in (folder / "workcell.toml").read_text()
         assert "riser = [" in (folder / "workcell.toml").read_text()
@@ -118,7 +130,13 @@ def test_bolts_from_below_are_a_problem_not_a_next_step(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     design = write_synthetic(tmp_path / "below.step", 4, seed=3, bolts_from_below=True)
-    main(["init", str(design.path), "--out", str(tmp_path / "below")])
-    err = capsys.readouterr().err
-    assert "goes in upward" in err and "not ready: part_" in err and "goes in from below" in err
-    assert "next: roboasm run" not in err
+    folder = tmp_path / "below"
+    with pytest.raises(SystemExit) as stop:
+        main(["init", str(design.path), "--out", str(folder)])
+    assert stop.value.code == 1
+    lines = capsys.readouterr().err.splitlines()
+    assert "problem: part_02 goes in from below: not doable in this cell (see the warning)" in lines
+    assert lines[-1] == f"not ready: 3 problems above; {folder} is kept as written"
+    assert not any(line.startswith("next: roboasm run") for line in lines)
+    written = ("design.toml", "descriptions.yaml", "assembly.json", "workcell.toml", "reachability.txt")
+    assert [name for name in written if not (folder / name).is_file()] == []

@@ -176,12 +176,17 @@ def _say(line: str) -> None:
     "--workcell", type=click.Path(path_type=Path), default=None, help="Start from your workcell.toml."
 )
 def init(cad: Path, out: Path | None, workcell: Path | None) -> None:
-    """Make a design folder for CAD (a STEP assembly or a Fusion 360 Gallery JSON), ready for roboasm run."""
+    """Make a design folder for CAD (a STEP assembly or a Fusion 360 Gallery JSON), ready for roboasm run.
+
+    Exit code 0 when it is ready, 1 when it is not (the folder is kept, the summary says why).
+    """
     from roboasm.pipeline.init import init_design
 
     report = init_design(cad, out, workcell)
     for line in report.lines():
         _say(line)
+    if not report.ready:
+        sys.exit(1)
 
 
 @cli.command()

@@ -54,12 +54,18 @@ class InitReport:
         out += [f"warning: {w}" for w in self.warnings]
         out += [f"no gripper can hold {p}: {why}" for p, why in self.unholdable.items()]
         out += ["reachability:", *(f"  {line}" for line in self.reach)]
-        if not self.problems and not self.unholdable:
+        if self.ready:
             task = f'"Assemble the {(self.name or self.folder.name).replace("_", " ")}"'
-            out.append(f"next: roboasm run {self.folder} --task {task}")
-        else:
-            out += [f"not ready: {p}" for p in self.problems if p.endswith("(see the warning)")]
-        return out
+            return [*out, f"next: roboasm run {self.folder} --task {task}"]
+        out += [f"problem: {p}" for p in self.problems if p.endswith("(see the warning)")]
+        count = len(self.problems) + len(self.unholdable)
+        problems = f"{count} problem{'s' * (count > 1)}"
+        return [*out, f"not ready: {problems} above; {self.folder} is kept as written"]
+
+    @property
+    def ready(self) -> bool:
+        """Every part can be held and nothing stands in the way of ``roboasm run``."""
+        return not self.problems and not self.unholdable
 
 
 def init_design(source: Path, out: Path | None = None, workcell: Path | None = None) -> InitReport:
