@@ -54,7 +54,9 @@ def test_a_completion_with_system_parameter_usage_and_cost() -> None:
     expected = (5 * 3.00 + read * 0.30 + written * 3.75 + 7 * 15.00) / 1e6  # claude-sonnet-4 prices
     assert reply.usage.cost_usd == pytest.approx(expected)
     request = server.log[0]
-    assert request["path"] == "/v1/messages" and "x-api-key" not in request["headers"]
+    assert request["path"] == "/v1/messages"
+    credentials = {k: v for k, v in request["headers"].items() if "test-key" in v}
+    assert credentials == {"authorization": "Bearer test-key"}, "the key from ANTHROPIC_API_KEY, sent once"
     body = request["body"]
     assert [block["text"] for block in body["system"]] == ["You write robot scripts.", "Rules."]
     assert [m["role"] for m in body["messages"]] == ["user", "user", "user"]

@@ -79,10 +79,9 @@ def test_grasps_clear_what_is_assembled_by_its_collision_pieces(bracket: Path) -
     # under the screw's head (the screw's frame is turned over: its z points down the shank)
     assert 0.0 < grasps[washer].pose.position[2] < 0.001
     assert -0.001 < grasps[screw].pose.position[2] < 0.0
-    # the second washer and screw: with the scene's 10 mm fingers one finger meets the bracket's
-    # upright (8.5 mm from the washer, 9.5 mm from the head) and, turned a quarter, the first pair
-    for pid, why in cell.unholdable.items():
-        assert assembly.part(pid).part_class in ("washer", "screw") and "would hit" in why
+    # every part is held, the second washer and screw too (roboasm init then runs it: test_init)
+    assert cell.unholdable == {}
+    assert {g.part for g in cell.config.grasps} == {p.id for p in assembly.parts}
 
 
 def test_the_default_cell_has_the_generic_rack() -> None:
@@ -226,6 +225,7 @@ def test_the_tray_grows_until_the_kit_fits() -> None:
     assert tray.size[0] >= 0.3 and tray.size[1] > 0.12 and tray.size[0] <= 0.65
     far_edge = tray.pose.position[1] + tray.size[1] / 2
     assert far_edge == pytest.approx(0.32 + 0.12 / 2)  # it grew toward the robots
+    assert len(tray.slots) == 11, "a slot for every part of the truck"
     for spec in tray.slots.values():
         assert abs(spec.position[0]) < tray.size[0] / 2 and abs(spec.position[1]) < tray.size[1] / 2
 

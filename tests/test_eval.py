@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from roboasm.cli import main
+from roboasm.errors import InputError
 from roboasm.experiments.evaluate import load_cases, pass_at_k
 
 from .conftest import ROOT
@@ -62,6 +63,6 @@ def test_a_bad_cases_file_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixt
     with pytest.raises(SystemExit) as stop:
         main(["eval", str(tmp_path / "c.yaml")])
     assert stop.value.code == 2 and "cases: List should have at least 1 item" in capsys.readouterr().err
-    with pytest.raises(Exception, match="trials"):
-        (tmp_path / "d.yaml").write_text("cases: [{design: x, task: y}]\ntrials: 0\n")
+    (tmp_path / "d.yaml").write_text("cases: [{design: x, task: y}]\ntrials: 0\n")
+    with pytest.raises(InputError, match="trials: Input should be greater than or equal to 1"):
         load_cases(tmp_path / "d.yaml")

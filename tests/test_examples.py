@@ -207,6 +207,7 @@ def test_regenerating_the_pulley_block_gives_the_committed_assembly_information(
 
 
 def test_every_main_line_script_passes_in_plan_order(main_line: MainLine) -> None:
+    assert len(main_line.verdicts) == len(MAIN_LINE) == len(demonstration()[1]), "one verdict per subtask"
     for example in MAIN_LINE:
         verdict = main_line.verdicts.get(example.subtask.id)
         assert verdict is not None, f"{example.name} did not run: an earlier step failed"
@@ -214,6 +215,7 @@ def test_every_main_line_script_passes_in_plan_order(main_line: MainLine) -> Non
         assert verdict.warnings == [], (example.name, verdict.warnings)
     state = main_line.sim.cell.state
     assert state.vise_clamped == "part_01"
+    assert len(state.parts) == len(main_line.sim.layout.assembly.parts)
     assert all(a.reason in ("mated", "clamped") for a in state.parts.values()), state.parts
 
 

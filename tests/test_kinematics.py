@@ -146,7 +146,7 @@ def test_representatives_follow_the_reference() -> None:
     q = np.array([5.0, -1.2, 1.5, -5.5, -1.3, 4.0])
     target = forward(q)
     near_zero = solve_all(target)
-    assert all(np.all(np.abs(s.q[[0, 3, 5]]) <= math.pi + 1e-9) for s in near_zero)
+    assert len(near_zero) == 8 and all(np.all(np.abs(s.q[[0, 3, 5]]) <= math.pi + 1e-9) for s in near_zero)
     near_q = next(s for s in solve_all(target, q_ref=q) if s.branch == branch_of(q))
     np.testing.assert_allclose(near_q.q, q, atol=1e-9)
 

@@ -337,7 +337,7 @@ def winding_inside(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
 def test_fast_pieces_leave_every_hole_open(fast: tuple[Path, dict[str, MeshFiles]], key: str) -> None:
     folder, files = fast
     pieces = [load(folder, rel) for rel in files[key].collision]
-    assert all(is_convex(p, tol=1e-7) for p in pieces)  # float32 STL: 0.1 um
+    assert pieces and all(is_convex(p, tol=1e-7) for p in pieces)  # float32 STL: 0.1 um
     for hole in FAST_HOLES[key]:
         for point in hole_samples(*hole):
             assert not any(inside_convex(p, point) for p in pieces), (key, hole, point)

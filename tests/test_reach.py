@@ -83,16 +83,20 @@ def test_the_report_is_fast_and_serialises(report: ReachReport) -> None:
 def test_the_slender_axle_is_held_near_its_trailing_end_like_the_planner(report: ReachReport) -> None:
     axle = [row for row in report.rows if row.part == "part_04"]
     assert axle and all(row.grasp_offset > 0.05 for row in axle)
-    assert all(row.grasp_offset == 0.0 for row in report.rows if row.part == "part_03")
+    kingpin = [row for row in report.rows if row.part == "part_03"]
+    assert kingpin and all(row.grasp_offset == 0.0 for row in kingpin)
 
 
 def test_a_far_tray_names_its_slots_and_says_where_to_move_it(far: ReachReport, truck: Layout) -> None:
     bad = far.unreachable()
     assert {f"slot:{p.id}" for p in truck.assembly.parts} <= set(bad)
     assert all(name.split(":")[0] in ("slot", "above") for name in bad)
+    assert len(far.problems()) >= len(truck.assembly.parts)
     assert all(p.startswith(("slot:", "above:")) and "no robot reaches it" in p for p in far.problems())
     slot = next(row for row in far.rows if row.target == "slot:part_03")
-    assert all(not r.ok and r.cause == "beyond reach" and r.distance > r.reach for r in slot.robots)
+    assert len(slot.robots) == 2 and all(
+        not r.ok and r.cause == "beyond reach" and r.distance > r.reach for r in slot.robots
+    )
     assert re.search(r"robot_right no: \d\.\d\d m from the shoulder, reach \d\.\d\d m", slot.line())
     (tip,) = far.suggestions
     match = re.search(r"move the tray (\d+\.\d\d) m toward robot_right \(-x\)", tip)
@@ -113,6 +117,7 @@ def test_a_tray_pushed_into_the_vise_is_blocked_by_named_bodies(tmp_path: Path) 
     bad = blocked.unreachable()
     assert "slot:part_03" in bad
     slot = next(row for row in blocked.rows if row.target == "slot:part_03")
+    assert len(slot.robots) == 2
     for answer in slot.robots:
         assert answer.cause == "collision" and answer.solutions > 0 and answer.branches == 0
         assert "vise" in answer.reason and "tool/all_purpose_gripper" in answer.reason

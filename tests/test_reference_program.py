@@ -42,4 +42,4 @@ def test_reference_program_assembles_the_whole_truck_within_tolerance() -> None:
         axis = np.asarray(steps[part].direction)
         assert np.degrees(np.arccos(np.clip((got[:3, :3] @ axis) @ (want[:3, :3] @ axis), -1, 1))) < 1.0, part
     assert state.vise_clamped == design.base_part
-    assert all(e.result == "ok" for e in sim.log), [e.error for e in sim.log if e.error]
+    assert sim.log and all(e.result == "ok" for e in sim.log), [e.error for e in sim.log if e.error]

@@ -19,7 +19,7 @@ from roboasm.export.report import BUILTIN_SENTENCE, ReportPaths, write_report
 from roboasm.pipeline.records import RunRecord
 from roboasm.planner import NOTICE
 
-from .report_builder import STOP_REASON, Built, build_steps, priced, stopped_run, verified_run
+from .report_builder import Built, build_steps, priced, stopped_run, verified_run
 
 COUNT = 12
 """Subtasks verified: through the second tool change (a failed attempt at s02)."""
@@ -115,7 +115,10 @@ def test_the_markdown_of_a_verified_run(verified: RunRecord, verified_report: Re
 def test_the_markdown_of_a_stopped_run(stopped: RunRecord, stopped_report: ReportPaths) -> None:
     text = stopped_report.markdown.read_text(encoding="utf-8")
     failed, pending = stopped.steps[-2].subtask, stopped.steps[-1].subtask
-    assert stopped.stop_reason == STOP_REASON.format(id=failed.id[1:]) and stopped.stop_reason in text
+    assert failed.id == f"s{COUNT + 1:02d}"
+    reason = f"{failed.id}: no attempt of 2 passed (max_attempts reached)"
+    lines = text.splitlines()
+    assert f"| Stop reason | {reason} |" in lines and f"> **Stopped:** {reason}" in lines, text[:1500]
     assert "| Status | **stopped** |" in text
     assert f"| {failed.id} | {failed.behavior.value} |" in text and f"### {failed.id} " in text
     assert f"{failed.id} {failed.behavior.value}: failed" in text

@@ -81,7 +81,11 @@ def test_every_feedback_path_then_a_verified_pick(kind: str, layout: Layout, tmp
     assert [j.stage for j in result.judgements] == ["static", "run", "run", "verify", "passed"]
     feedback = [j.feedback for j in result.judgements[:4]]
     assert "SyntaxError" in feedback[0] and "unreachable position" in feedback[1]
-    assert "ratcheting_gripper cannot hold" in feedback[2] or "GraspError" in feedback[2]
+    assert feedback[2].splitlines() == [
+        "[run] GraspError: ratcheting_gripper cannot hold part_02 (bolt): it holds nut; tools that can: "
+        "kingpin_gripper",
+        "line 8: arm.gripper.grasp('part_02')",
+    ]
     assert "holds nothing, not" in feedback[3]
     last = json.dumps(server.log[-1]["body"])
     assert all(json.dumps(f)[1:-1][:60] in last for f in feedback)  # the whole history is sent each time

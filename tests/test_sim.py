@@ -76,8 +76,16 @@ def test_the_two_robots_cannot_occupy_one_place(sim: Simulation) -> None:
     )
     with pytest.raises(CollisionError) as info:
         left.move_to(meet)
-    names = (info.value.body_a, info.value.body_b)
-    assert any(n.startswith("robot_right") for n in names) or "robot" in info.value.kind
+    owners = sorted(_owner(sim, n) for n in (info.value.body_a, info.value.body_b))
+    assert owners == ["robot_left", "robot_right"], str(info.value)
+
+
+def _owner(sim: Simulation, body: str) -> str:
+    """The robot a body belongs to: its arm, or the tool mounted on it."""
+    head, _, rest = body.partition("/")
+    if head == "tool":
+        return next((r for r in sim.arms if sim.mounted(r) == rest), body)
+    return head
 
 
 def test_joint_limit(sim: Simulation) -> None:

@@ -158,7 +158,7 @@ def test_no_pair_outside_the_excludes_overlaps_everywhere(on_table: tuple[Any, A
     for q in np.random.default_rng(9).uniform(-math.pi, math.pi, (200, 6)):
         hit = self_pairs(collide(model, data, q))
         free.update({p: True for p in free if p not in hit})
-    assert all(free.values()), [sorted(p) for p, ok in free.items() if not ok]
+    assert free and all(free.values()), [sorted(p) for p, ok in free.items() if not ok]
 
 
 @pytest.mark.parametrize("elbow", [2.9, -2.9])

@@ -44,7 +44,7 @@ def test_every_part_has_a_tray_slot_and_a_mate_frame(layout) -> None:
 
 def test_grasps_by_cad_name_apply_to_every_instance(layout) -> None:
     wheels = [p.id for p in layout.assembly.parts if p.description == "Wheel"]
-    assert all((w, "all_purpose_gripper") in layout.grasps for w in wheels)
+    assert len(wheels) == 2 and all((w, "all_purpose_gripper") in layout.grasps for w in wheels)
 
 
 def test_unknown_frame_lists_valid_ones(layout) -> None:
