@@ -1,4 +1,5 @@
-"""Collision-checked waypoints per second for the whole two-arm truck cell (prints figures).
+"""Collision-checked waypoints per second for the whole two-arm truck cell, and the time of its
+reachability report (prints figures).
 
 Run: ``.venv/bin/python benchmarks/bench_cell.py``.
 """
@@ -36,6 +37,10 @@ def main() -> None:
         cell.hits()
     dt = time.perf_counter() - t0
     print(f"mj_collision + vectorised filter alone: {dt / 2000 * 1e6:.1f} us/waypoint")
+    from roboasm.workcell.reach import reachability
+
+    report = reachability(sim.layout)
+    print(f"reachability report: {len(report.rows)} targets, {report.seconds:.2f} s")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from typing import Any
 
 import anthropic  # noqa: F401  (its ~1.5 s import is paid at collection, not inside a test)
@@ -124,11 +123,12 @@ def test_rate_limits_are_reported_after_exactly_the_retries() -> None:
 
 @pytest.mark.parametrize("stream", [False, True])
 def test_a_slow_reply_times_out(stream: bool) -> None:
-    with FakeLLM([{"sleep": 2.0, "text": "late"}]) as server:
-        started = time.monotonic()
-        with pytest.raises(ProviderTimeoutError, match=r"anthropic:.*timed out after 0.3 s"):
-            _provider(server, timeout=0.3, stream=stream).complete([Message(role="user", content="x")])
-    assert time.monotonic() - started < 1.5
+    """The server would answer after 2 s: only the provider's 0.3 s timeout makes this an error."""
+    with (
+        FakeLLM([{"sleep": 2.0, "text": "late"}]) as server,
+        pytest.raises(ProviderTimeoutError, match=r"anthropic:.*timed out after 0.3 s"),
+    ):
+        _provider(server, timeout=0.3, stream=stream).complete([Message(role="user", content="x")])
 
 
 @pytest.mark.parametrize("stream", [False, True])

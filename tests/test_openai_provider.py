@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import openai  # noqa: F401  (its import is paid at collection, not inside a test)
 import pytest
 
@@ -100,13 +98,14 @@ def test_a_refusal_is_a_provider_error(stream: bool) -> None:
 
 
 def test_a_slow_reply_times_out() -> None:
-    with FakeLLM([{"sleep": 2.0, "text": "late"}]) as server:
-        started = time.monotonic()
-        with pytest.raises(ProviderTimeoutError, match="timed out"):
-            OpenAIProvider("m", base_url=server.url, retries=0, timeout=0.3).complete(
-                [Message(role="user", content="x")]
-            )
-    assert time.monotonic() - started < 1.5
+    """The server would answer after 2 s: only the provider's 0.3 s timeout makes this an error."""
+    with (
+        FakeLLM([{"sleep": 2.0, "text": "late"}]) as server,
+        pytest.raises(ProviderTimeoutError, match=r"^openai-compatible:m@http://[\d.:]+/v1: timed out \("),
+    ):
+        OpenAIProvider("m", base_url=server.url, retries=0, timeout=0.3).complete(
+            [Message(role="user", content="x")]
+        )
 
 
 def test_a_missing_key_names_the_variable(monkeypatch: pytest.MonkeyPatch) -> None:

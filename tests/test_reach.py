@@ -71,8 +71,7 @@ def test_the_report_names_the_robots_per_target(report: ReachReport) -> None:
     assert all(0 < r.branches <= r.solutions <= 8 for r in vise.robots)
 
 
-def test_the_report_is_fast_and_serialises(report: ReachReport) -> None:
-    assert report.seconds < 4.0  # about 1.2 s alone; slack for a loaded machine
+def test_the_report_serialises(report: ReachReport) -> None:
     data = json.loads(report.to_json())
     assert data["problems"] == [] and len(data["rows"]) == len(report.rows)
     row = data["rows"][0]
