@@ -181,10 +181,30 @@ def _together(count: int, ask: Callable[[int], str]) -> list[str]:
     return results
 
 
+class PreemptedCount(FileExchange):
+    """A FileExchange whose ``count`` lets other threads run on every read and write.
+
+    CPython rarely switches threads inside ``self.count += 1``; here it always does (as free-threaded
+    Python or an unlucky switch may), so an unguarded count would hand one number to several threads.
+    """
+
+    @property  # type: ignore[override]
+    def count(self) -> int:
+        value = self._slow_count
+        time.sleep(0.002)
+        return value
+
+    @count.setter
+    def count(self, value: int) -> None:
+        time.sleep(0.002)
+        self._slow_count = value
+
+
+@pytest.mark.parametrize("kind", [FileExchange, PreemptedCount], ids=["FileExchange", "preempted count"])
 def test_parallel_requests_get_unique_contiguous_numbers_and_their_own_replies(
-    tmp_path: Path, answerer: dict[int, str], links: str
+    tmp_path: Path, answerer: dict[int, str], links: str, kind: type[FileExchange]
 ) -> None:
-    exchange = FileExchange(tmp_path / "x", timeout=20, poll=0.01, settle=0.05)
+    exchange = kind(tmp_path / "x", timeout=20, poll=0.01, settle=0.05)
     replies = _together(8, lambda k: exchange.complete(_history("role", f"task {k}")).text)
     assert replies == [f"reply to task {k}" for k in range(8)]
     assert sorted(answerer) == list(range(1, 9))
@@ -228,11 +248,19 @@ def test_a_second_exchange_on_the_folder_takes_the_next_number(tmp_path: Path, l
     assert sorted(p.name for p in folder.glob("request-*")) == ["request-0001.json", "request-0002.json"]
 
 
-def test_a_left_over_reply_is_not_taken_for_a_new_request(tmp_path: Path, answerer: dict[int, str]) -> None:
-    (tmp_path / "x" / "reply-0001.txt").write_text("an old answer")
-    exchange = FileExchange(tmp_path / "x", timeout=10, poll=0.01, settle=0.05)
-    assert exchange.complete(_history("role", "new task")).text == "reply to new task"
-    assert sorted(answerer) == [2]
+def test_a_left_over_reply_is_not_taken_for_a_new_request(tmp_path: Path) -> None:
+    folder = tmp_path / "x"
+    folder.mkdir()
+    (folder / "reply-0001.txt").write_text("an old answer")  # its request was cleared away
+    exchange = FileExchange(folder, timeout=3, poll=0.01, settle=0.05)
+
+    def expert() -> None:
+        if _wait_for(folder / "request-0002.json"):
+            (folder / "reply-0002.txt").write_text("the new answer")
+
+    threading.Thread(target=expert, daemon=True).start()
+    assert exchange.complete(_history("role", "new task")).text == "the new answer"
+    assert not (folder / "request-0001.json").exists()
 
 
 def test_a_reply_written_in_place_in_two_chunks_is_read_whole(tmp_path: Path) -> None:

@@ -9,11 +9,12 @@ and for several processes sharing one folder:
 * **Numbers.** A request takes the next free number under a lock, and claims it atomically: the
   message list is written to a temporary file with a name of its own (``.request-<random>.tmp``),
   then hard-linked to ``request-NNNN.json``, which fails if that name exists (then the next number
-  is tried). No two requests get one number, and a request file is whole the moment it appears. A
-  number whose ``reply-NNNN.txt`` (or ``.txt.tmp``) is already there, left from an earlier run, is
-  skipped. On a filesystem without hard links (FAT, some network shares) the name is claimed with
-  ``O_CREAT | O_EXCL`` instead and the finished file renamed over it: the request is then empty
-  for an instant (never half-written); a reader should skip empty request files.
+  is tried). No two requests get one number, and a request file is whole the moment it appears.
+  Numbering starts past the highest number of any request or reply already in the folder, so a
+  reply left from an earlier run is never taken for a new request. On a filesystem without hard
+  links (FAT, some network shares) the name is claimed with ``O_CREAT | O_EXCL`` instead and the
+  finished file renamed over it: the request is then empty for an instant (never half-written); a
+  reader should skip empty request files.
 * **Replies.** The writer should write ``reply-NNNN.txt.tmp`` and rename it to ``reply-NNNN.txt``
   when done. The reply is read once ``reply-NNNN.txt`` exists and its size and modification time
   have not changed for ``settle`` seconds (default 1 s), and is read again if it changed while
@@ -103,11 +104,9 @@ class FileExchange:
             while True:
                 number += 1
                 request = self.folder / f"request-{number:04d}.json"
-                reply = self.folder / f"reply-{number:04d}.txt"
-                if reply.exists() or reply.with_suffix(".txt.tmp").exists() or not self._place(tmp, request):
-                    continue
-                self.count = number
-                return number
+                if self._place(tmp, request):
+                    self.count = number
+                    return number
 
     @staticmethod
     def _place(tmp: Path, request: Path) -> bool:
