@@ -5,6 +5,7 @@ from __future__ import annotations
 import errno
 import json
 import os
+import subprocess
 import sys
 import threading
 import time
@@ -246,6 +247,36 @@ def test_a_second_exchange_on_the_folder_takes_the_next_number(tmp_path: Path, l
     two.join(10)
     assert replies == {"first task": "reply to first task", "second task": "reply to second task"}
     assert sorted(p.name for p in folder.glob("request-*")) == ["request-0001.json", "request-0002.json"]
+
+
+_CHILD = """
+import sys
+from pathlib import Path
+from roboasm.llm.base import Message
+from roboasm.llm.files import FileExchange
+exchange = FileExchange(Path(sys.argv[1]), timeout=10, poll=0.01, settle=0.05)
+print(exchange.complete([Message(role="user", content="from the child")]).text, end="")
+"""
+
+
+def test_another_process_on_the_folder_takes_the_next_number(tmp_path: Path) -> None:
+    folder = tmp_path / "x"
+    ours = FileExchange(folder, timeout=20, poll=0.01, settle=0.05)
+    replies: list[str] = []
+    mine = threading.Thread(target=lambda: replies.append(ours.complete(_history("ours")).text), daemon=True)
+    mine.start()
+    assert _wait_for(folder / "request-0001.json")
+    child = subprocess.Popen([sys.executable, "-c", _CHILD, str(folder)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert _wait_for(folder / "request-0002.json", 15), "the other process did not take number 2"
+        for number in (1, 2):
+            last = json.loads((folder / f"request-{number:04d}.json").read_text())["messages"][-1]["content"]
+            (folder / f"reply-{number:04d}.txt").write_text(f"reply to {last}")
+        out, _ = child.communicate(timeout=15)
+    finally:
+        child.kill()
+    mine.join(10)
+    assert (out, replies) == ("reply to from the child", ["reply to ours"])
 
 
 def test_a_left_over_reply_is_not_taken_for_a_new_request(tmp_path: Path) -> None:
