@@ -255,6 +255,8 @@ from pathlib import Path
 from roboasm.llm.base import Message
 from roboasm.llm.files import FileExchange
 exchange = FileExchange(Path(sys.argv[1]), timeout=10, poll=0.01, settle=0.05)
+print("ready", flush=True)
+sys.stdin.readline()  # asks only once the parent's request is there, which it did not see at start
 print(exchange.complete([Message(role="user", content="from the child")]).text, end="")
 """
 
@@ -262,20 +264,28 @@ print(exchange.complete([Message(role="user", content="from the child")]).text, 
 def test_another_process_on_the_folder_takes_the_next_number(tmp_path: Path) -> None:
     folder = tmp_path / "x"
     ours = FileExchange(folder, timeout=20, poll=0.01, settle=0.05)
+    child = subprocess.Popen(
+        [sys.executable, "-c", _CHILD, str(folder)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True
+    )
+    assert child.stdin is not None and child.stdout is not None
     replies: list[str] = []
-    mine = threading.Thread(target=lambda: replies.append(ours.complete(_history("ours")).text), daemon=True)
-    mine.start()
-    assert _wait_for(folder / "request-0001.json")
-    child = subprocess.Popen([sys.executable, "-c", _CHILD, str(folder)], stdout=subprocess.PIPE, text=True)
     try:
+        assert child.stdout.readline() == "ready\n"
+        mine = threading.Thread(
+            target=lambda: replies.append(ours.complete(_history("ours")).text), daemon=True
+        )
+        mine.start()
+        assert _wait_for(folder / "request-0001.json")
+        child.stdin.write("go\n")
+        child.stdin.flush()
         assert _wait_for(folder / "request-0002.json", 15), "the other process did not take number 2"
         for number in (1, 2):
             last = json.loads((folder / f"request-{number:04d}.json").read_text())["messages"][-1]["content"]
             (folder / f"reply-{number:04d}.txt").write_text(f"reply to {last}")
         out, _ = child.communicate(timeout=15)
+        mine.join(10)
     finally:
         child.kill()
-    mine.join(10)
     assert (out, replies) == ("reply to from the child", ["reply to ours"])
 
 
