@@ -35,7 +35,15 @@ VIA = 0.15
 
 @cache
 def _environment() -> Any:
-    return strict_environment("roboasm.planner", "templates", filters={"py": repr})
+    return strict_environment("roboasm.planner", "templates", filters={"py": _literal})
+
+
+def _literal(value: Any) -> str:
+    """``value`` as Python source, a string in double quotes where ruff format would write them."""
+    text = repr(value)
+    if isinstance(value, str) and text.startswith("'") and '"' not in value:
+        return f'"{text[1:-1]}"'
+    return text
 
 
 def script_for(facts: CellFacts, subtask: dict[str, Any], failures: list[Failure]) -> str:
