@@ -59,3 +59,11 @@ def test_the_reference_for_prompts_is_generated_from_the_api() -> None:
     assert "class UnreachableError(MotionError)" in text and "MotionException = MotionError" in text
     assert "class PartInfo:" in text and "compose(other: Pose) -> Pose" in text
     assert render_reference() == text, "deterministic, so prompts are byte-identical prefixes"
+
+
+def test_the_reference_states_the_thread_start_the_workcell_uses() -> None:
+    from roboasm.api.commands import Robot
+    from roboasm.workcell.handling import THREAD_START
+
+    said = f"{THREAD_START * 1e3:.0f} mm"
+    assert said in (Robot.insert.__doc__ or "") and said in (Robot.fasten.__doc__ or "")

@@ -123,15 +123,22 @@ class Robot(Protocol):
         ...
 
     def insert(self, host: str, distance: float | None = None) -> None:
-        """Push the held part into or onto ``host`` along their joint axis.
+        """Push the held part into or onto ``host`` along their joint axis, and keep holding it.
 
-        Starts from the part's actual pose; fails with InsertionError if it is misaligned
-        beyond the lead-in tolerance. ``distance`` defaults to the remaining way to the mate pose.
+        ``host`` must be the part's host in the assembly (``PartInfo.host``); another raises
+        HostError naming the right one. Starts from the part's actual pose; fails with
+        InsertionError if it is misaligned beyond the lead-in tolerance. ``distance`` defaults to
+        the remaining way to the mate pose. A threaded part (nut, screw) goes no further than where
+        its thread starts, 20 mm before its seat: ``fasten()`` runs it down from there.
         """
         ...
 
     def fasten(self) -> None:
-        """Run the held nut down its bolt to its mate pose (ratcheting gripper, started thread)."""
+        """Run the held nut or screw down its thread to its mate pose, and keep holding it.
+
+        Needs a ratcheting gripper and a started thread: the part on its host's axis within 20 mm
+        of its seat, where ``insert(host)`` leaves a threaded part.
+        """
         ...
 
 

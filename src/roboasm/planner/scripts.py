@@ -17,10 +17,8 @@ from roboasm.facts import CellFacts
 from roboasm.failures import Failure
 from roboasm.templating import strict_environment
 
-__all__ = ["THREAD_START", "script_for"]
+__all__ = ["script_for"]
 
-THREAD_START = 0.01
-"""A threaded part stops this far short of its seat before it is run down (m)."""
 SLENDER = 4.0
 """A part at least this many times longer than thick is held near its trailing end."""
 END_MARGIN = 0.008
@@ -69,7 +67,6 @@ def _options(facts: CellFacts, subtask: dict[str, Any], failures: list[Failure])
         "look": VIA if any(f.kind == DETECTION for f in failures) else 0,
         "camera": _camera(facts, robot),
         "assorted": facts.mode == "assorted",
-        "thread_start": THREAD_START,
         "trailing": _slender(facts, subtask),
         "end_margin": END_MARGIN,
     }

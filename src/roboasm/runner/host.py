@@ -100,6 +100,11 @@ def _env(folder: Path) -> dict[str, str]:
 
 
 _WIRED = (str, int, float, bool, list, tuple, Pose)
+_CPU_SLACK = 0.1
+"""A child whose CPU time came this close (fraction) to its limit ran out of it. The kernel checks
+RLIMIT_CPU at scheduler ticks and wait4 reports sampled user+system time: children killed by the
+limit were measured 3 to 6 % under it on a loaded machine (and ``unshare`` may then exit 1 instead
+of dying of the signal)."""
 _SAID = 200
 """Longest stderr line quoted when a child ends without reporting (characters)."""
 """Attributes of a workcell error that are sent to the child with it."""
@@ -303,7 +308,7 @@ class _Session:
 
     def _final(self) -> RunResult:
         code, cpu = self.child.finish()
-        if cpu >= self.limits.cpu_seconds - 0.05:
+        if cpu >= self.limits.cpu_seconds * (1 - _CPU_SLACK):
             return self.result(
                 "limit", f"the script used its {self.limits.cpu_seconds} s of CPU time and was killed"
             )

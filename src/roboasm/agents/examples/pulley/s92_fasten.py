@@ -16,8 +16,8 @@ from roboasm.api import Workcell
 ROBOT = "robot_left"
 PART = "part_06"  # the nut
 HOST = "part_02"  # the shaft
-SHORT_OF_SEAT = 0.005
-"""Where the push stops: this far before the nut's seat, on the thread (m)."""
+THREAD_LENGTH = 0.02
+"""A nut this close to its seat (m) is on the thread (insert() leaves a threaded part there)."""
 
 
 def main(workcell: Workcell) -> None:
@@ -31,6 +31,6 @@ def main(workcell: Workcell) -> None:
         raise RuntimeError(f"{tool.name} cannot run a nut down a thread; a ratcheting tool is needed")
     seated = workcell.frame(f"mate:{PART}").compose(workcell.grasp_pose(PART, gripper.name))
     remaining = math.dist(robot.tcp_pose().position, seated.position)
-    if remaining > SHORT_OF_SEAT:  # not on the thread yet: push it there first
-        robot.insert(HOST, distance=remaining - SHORT_OF_SEAT)
+    if remaining > THREAD_LENGTH:  # not on the thread yet: push it there first
+        robot.insert(HOST)
     robot.fasten()
