@@ -32,6 +32,9 @@ from .fake_llm_server import FakeLLM, most_in_flight
 PULLEY = ROOT / "examples" / "pulley_block"
 TASK = "Assemble the pulley block"
 FAST = RunOptions(pictures=False)
+GATHER_WAIT = 90.0
+"""How long a held request waits for the others to arrive (s): only a guard against hanging, well
+under the provider's 120 s request timeout; a loaded machine took over 10 s."""
 
 
 def _verified(folder: Path) -> dict[str, str]:
@@ -219,7 +222,7 @@ class _Model:
                 slot = len(self.gathered) - 1
         if hold:
             assert self.server is not None
-            self.gathered[slot] = self.server.gather(self.gather, timeout=10)
+            self.gathered[slot] = self.server.gather(self.gather, timeout=GATHER_WAIT)
         if self.blocking and subtask and subtask["id"] == "s05" and "in the way" not in task:
             text = f"```python\n{BLOCKING_RELEASE.format(robot=subtask['robot'], turn=-1.2)}```"
         else:
