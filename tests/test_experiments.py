@@ -23,6 +23,7 @@ from roboasm.experiments.blocks import GRIPPER_HEADING, POSITIONS_HEADING, block
 from roboasm.experiments.debugging import PositionsJudge, flawed_example, run_debugging
 from roboasm.experiments.gripper_selection import (
     correct_grippers,
+    gripper_history,
     gripper_question,
     run_gripper_selection,
 )
@@ -104,26 +105,56 @@ def _on_the_wire(script: list[Any], run: Callable[[Provider], T]) -> tuple[T, Fa
 # --- gripper selection -----------------------------------------------------------------------------
 
 
-def test_the_builtin_planner_scores_rules_alone(builtin: Provider, tmp_path: Path) -> None:
-    table = run_gripper_selection(TRUCK, builtin, trials=2)
+KINGPIN = "Kingpin-Bolt-91257A662-Zinc-Plated-Hex-Head-Screw"
+KINGPIN_NUT = "Kingpin-Nut-93298A135-Medium-Strength-Steel-Nylon-Insert-Flange-Locknut"
+MISSED = {
+    # with classes listed, the kingpin's CAD name reads as a screw; the retry finds it
+    "classes": (KINGPIN, ("all_purpose_gripper", "kingpin_gripper")),
+    # in words only, the kingpin nut's name shares "kingpin" with the kingpin gripper first
+    "language": (KINGPIN_NUT, ("kingpin_gripper", "ratcheting_gripper")),
+}
+
+
+@pytest.mark.parametrize("mode", ["classes", "language"])
+def test_the_builtin_planner_scores_rules_alone(builtin: Provider, tmp_path: Path, mode: str) -> None:
+    table = run_gripper_selection(TRUCK, builtin, trials=2, mode=mode)
     rates = {r.name: (r.rate("GLD"), r.rate("DLD"), r.rate("DLD", retry=True)) for r in table.rows}
     assert len(rates) == 8, "one row per distinct CAD name"
-    kingpin = "Kingpin-Bolt-91257A662-Zinc-Plated-Hex-Head-Screw"
-    assert rates.pop(kingpin) == (100.0, 0.0, 100.0), "its name reads as a screw; the retry finds it"
+    missed, choices = MISSED[mode]
+    assert rates.pop(missed) == (100.0, 0.0, 100.0)
     assert set(rates.values()) == {(100.0, 100.0, 100.0)}
-    row = next(r for r in table.rows if r.name == kingpin)
-    assert [t.choices for t in row.dld] == [("all_purpose_gripper", "kingpin_gripper")] * 2
-    assert "not a language model" in table.lines()[0]
+    row = next(r for r in table.rows if r.name == missed)
+    assert [t.choices for t in row.dld] == [choices] * 2
+    assert "not a language model" in table.lines()[0] and f"mode {mode}: " in table.lines()[0]
     assert table.lines()[2].startswith("| Part (GLD) | SR% | DLD (CAD name) | SR% | SR% w/ retry |")
     csv_path, json_path, _ = table.save(tmp_path)
     first = next(csv.DictReader(csv_path.open()))
-    assert (first["part"], first["dld_sr"], first["dld_sr_retry"]) == ("Kingpin", "0.0", "100.0")
-    assert json.loads(json_path.read_text())["rows"][0]["choices"]["gld"] == [["kingpin_gripper"]] * 2
+    assert (first["part"], first["dld_sr"]) == ("Kingpin", "0.0" if missed == KINGPIN else "100.0")
+    saved = json.loads(json_path.read_text())
+    assert saved["mode"] == mode and saved["rows"][0]["choices"]["gld"] == [["kingpin_gripper"]] * 2
+
+
+def test_in_language_mode_no_class_is_shown(facts: CellFacts) -> None:
+    part = facts.part(facts.base_part)
+    history = gripper_history(facts)
+    tools = history.context[0].content
+    assert all(t.description in tools for t in facts.tools)
+    assert "Holds parts of class" not in tools and "across the fingers" not in tools
+    gld = gripper_question(facts, part, "GLD")
+    data = find_block(GRIPPER_HEADING, gld)
+    assert data is not None and data["part"] == {"description": part.description}
+    assert all(set(t) == {"name", "title", "description"} for t in data["tools"])
+    assert f"Part: {part.description}." in gld and "class" not in gld.split(GRIPPER_HEADING)[0]
+    with pytest.raises(InputError, match="unknown mode 'classless'"):
+        gripper_question(facts, part, "GLD", mode="classless")
 
 
 def test_the_dld_question_shows_only_the_cad_name(facts: CellFacts) -> None:
     part = facts.part(facts.base_part)
-    dld, gld = gripper_question(facts, part, "DLD"), gripper_question(facts, part, "GLD")
+    dld, gld = (
+        gripper_question(facts, part, "DLD", "classes"),
+        gripper_question(facts, part, "GLD", "classes"),
+    )
     data = find_block(GRIPPER_HEADING, dld)
     assert data is not None and data["part"] == {"name": part.name}
     assert "class" not in dld.split(GRIPPER_HEADING)[0] and part.part_class not in dld.split("```")[0]
@@ -153,7 +184,9 @@ def _selector(facts: CellFacts) -> Callable[[Pairs], str]:
 
 def test_a_scripted_model_right_in_gld_and_right_in_dld_only_after_a_retry(facts: CellFacts) -> None:
     model = _selector(facts)
-    table, server = _on_the_wire([model] * 24, lambda p: run_gripper_selection(TRUCK, p, trials=1))
+    table, server = _on_the_wire(
+        [model] * 24, lambda p: run_gripper_selection(TRUCK, p, trials=1, mode="classes")
+    )
     assert {(r.rate("GLD"), r.rate("DLD"), r.rate("DLD", retry=True)) for r in table.rows} == {(100, 0, 100)}
     assert len(server.log) == 8 * 3 and not server.script, "GLD once, DLD twice, per part"
     retries = [

@@ -52,7 +52,7 @@ EXPECTED = {
         'next: roboasm run my_pulley --task "Assemble the pulley block"'
     ),
     "experiment gripper-selection --trials 2 --out gripper_table": (
-        r"\| Kingpin \| 100 \| Kingpin-Bolt-91257A662-Zinc-Plated-Hex-Head-Screw \| 0 \| 100 \|"
+        r"\| Kingpin \| 100 \| Kingpin-Bolt-91257A662-Zinc-Plated-Hex-Head-Screw \| 100 \| 100 \|"
     ),
     "experiment debugging --out debugging": (
         r"Debugging on skateboard_truck by .*: robot_left reached 100 of 100 positions after 1 iteration "

@@ -330,12 +330,22 @@ def export_command(run_: str, fmt: str, out: Path | None) -> None:
 @click.option(
     "--trials", type=click.IntRange(1, 1000), default=5, show_default=True, help="Gripper selection."
 )
+@click.option(
+    "--mode",
+    type=click.Choice(["language", "classes"]),
+    default="language",
+    show_default=True,
+    help="Gripper selection: grippers in words only (the paper's), or with the classes they hold.",
+)
 @click.option("--out", type=click.Path(path_type=Path), default=None, help="Default: runs/experiments/NAME.")
-def experiment(name: str, design: Path, llm: str | None, trials: int, out: Path | None) -> None:
+def experiment(  # noqa: PLR0917 - click passes the options by name
+    name: str, design: Path, llm: str | None, trials: int, mode: str, out: Path | None
+) -> None:
     """Run one of the paper's experiments (its table is printed and saved as CSV, JSON and Markdown)."""
     from roboasm.experiments.jobs import run_experiment
 
-    for line in run_experiment(name, design, llm, out or Path("runs/experiments") / name, trials=trials):
+    folder = out or Path("runs/experiments") / name
+    for line in run_experiment(name, design, llm, folder, trials=trials, mode=mode):
         click.echo(line)
 
 

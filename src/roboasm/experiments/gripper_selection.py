@@ -3,13 +3,16 @@
 For every distinct part of the design, ``trials`` fresh agents are asked which gripper of the rack
 picks it, in two conditions:
 
-* **GLD** (general language description): the part is presented by its description and class,
-  e.g. "a Kingpin (class bolt)";
+* **GLD** (general language description): the part is presented by its description;
 * **DLD** (CAD-derived language description): only its CAD name, nothing else that reveals what
   it is (no class, no description, no size).
 
-The grippers are presented the same way in both conditions (name, title, description, the classes
-they hold, width and mass limits). The answer is ``{"gripper": "<name>"}``. A wrong answer is
+Two modes (:data:`MODES`) say how much else is shown. ``language``, as the paper ran it: the
+grippers are described in words only (name, title, description) and the GLD is the description
+alone, so an answer cannot be a lookup of class names. ``classes``: each gripper also lists the part
+classes it holds and its width and mass limits, and the GLD adds the part's class ("a Kingpin
+(class bolt)"). The grippers are presented the same way in both conditions of a mode.
+The answer is ``{"gripper": "<name>"}``. A wrong answer is
 retried up to ``retries`` times; the feedback says only that the choice was wrong (as in the
 paper), so the retry column measures the model. A choice is right when the gripper holds the
 part's true class (from ``assembly.json``), carries its mass, and some extent of the part lies
@@ -34,6 +37,7 @@ from roboasm.llm.base import Message, Provider
 
 __all__ = [
     "CONDITIONS",
+    "MODES",
     "GripperRow",
     "GripperTable",
     "GripperTrial",
@@ -45,6 +49,13 @@ __all__ = [
 
 CONDITIONS = ("GLD", "DLD")
 """General language description (description and class) and CAD-derived name only."""
+MODES = {
+    "language": "grippers described in words only, GLD = the part's description (the paper's setting)",
+    "classes": "grippers listing the part classes they hold, GLD = description and class",
+}
+"""What each mode shows the model."""
+_LIMITS = ("holds", "min_width", "max_width", "max_mass")
+"""The gripper facts shown only in the ``classes`` mode."""
 _HEADERS = ("Part (GLD)", "SR%", "DLD (CAD name)", "SR%", "SR% w/ retry")
 
 
@@ -108,18 +119,20 @@ class GripperTable:
     trials: int
     retries: int
     rows: tuple[GripperRow, ...]
+    mode: str = "language"
 
     def lines(self) -> list[str]:
-        """The table in Markdown, with a heading line."""
+        """The table in Markdown, with a heading line that names the mode."""
         head = (
             f"Gripper selection on {self.design} by {provider_label(self.provider)}: "
-            f"{self.trials} trial(s) per part and condition, up to {self.retries} retries"
+            f"{self.trials} trial(s) per part and condition, up to {self.retries} retries; "
+            f"mode {self.mode}: {MODES[self.mode]}"
         )
         return [head, "", *markdown_table(_HEADERS, [r.cells() for r in self.rows])]
 
     def to_dict(self) -> dict[str, Any]:
         """The result as JSON data."""
-        meta = {"design": self.design, "provider": self.provider, "trials": self.trials}
+        meta = {"design": self.design, "provider": self.provider, "mode": self.mode, "trials": self.trials}
         return meta | {"retries": self.retries, "rows": [r.to_dict() for r in self.rows]}
 
     def save(self, folder: Path) -> list[Path]:
@@ -147,35 +160,42 @@ def correct_grippers(part: PartFact, tools: tuple[ToolFact, ...]) -> tuple[str, 
     )
 
 
-def gripper_history(facts: CellFacts) -> History:
-    """A fresh selector's history: its role, and the grippers of the rack."""
+def _mode(mode: str) -> str:
+    if mode not in MODES:
+        raise InputError(f"unknown mode {mode!r}", "--mode", f"valid: {', '.join(MODES)}")
+    return mode
+
+
+def gripper_history(facts: CellFacts, mode: str = "language") -> History:
+    """A fresh selector's history: its role, and the grippers of the rack as ``mode`` shows them."""
+    tools = render("gripper_tools.j2", tools=facts.tools, limits=_mode(mode) == "classes")
     return History(
         system=[Message(role="system", content=render("gripper_role.j2"))],
-        context=[Message(role="user", content=render("gripper_tools.j2", tools=facts.tools))],
+        context=[Message(role="user", content=tools)],
     )
 
 
-def gripper_question(facts: CellFacts, part: PartFact, condition: str) -> str:
+def gripper_question(facts: CellFacts, part: PartFact, condition: str, mode: str = "language") -> str:
     """The question about ``part`` in ``condition``, with the JSON block the built-in planner reads."""
     if condition not in CONDITIONS:
         raise ValueError(f"condition must be one of {CONDITIONS}, not {condition!r}")
-    shown: dict[str, Any] = (
-        {"description": part.description, "class": part.part_class}
-        if condition == "GLD"
-        else {"name": part.name}
-    )
-    tools = [
-        t.model_dump(include={"name", "title", "description", "holds", "min_width", "max_width", "max_mass"})
-        for t in facts.tools
-    ]
+    limits = _mode(mode) == "classes"
+    klass = part.part_class if condition == "GLD" and limits else None
+    shown: dict[str, Any] = {"description": part.description} if condition == "GLD" else {"name": part.name}
+    shown |= {"class": klass} if klass else {}
+    keys = {"name", "title", "description", *(_LIMITS if limits else ())}
+    tools = [t.model_dump(include=keys) for t in facts.tools]
     data = block(GRIPPER_HEADING, {"part": shown, "tools": tools})
-    klass = part.part_class if condition == "GLD" else None
-    values = {"description": part.description, "part_class": klass, "cad_name": part.name, "block": data}
-    return render("gripper_question.j2", **values)
+    gld = condition == "GLD"
+    values = {"gld": gld, "description": part.description, "part_class": klass, "cad_name": part.name}
+    return render("gripper_question.j2", **values, block=data)
 
 
-def run_gripper_selection(design: Path, provider: Provider, trials: int, retries: int = 3) -> GripperTable:
+def run_gripper_selection(
+    design: Path, provider: Provider, trials: int, retries: int = 3, mode: str = "language"
+) -> GripperTable:
     """Ask ``provider`` to choose the gripper of every distinct part of ``design``, GLD and DLD."""
+    _mode(mode)
     if trials < 1:
         raise InputError(f"trials must be at least 1, not {trials}", "--trials")
     if retries < 0:
@@ -186,9 +206,9 @@ def run_gripper_selection(design: Path, provider: Provider, trials: int, retries
 
     layout = load_layout(design)
     facts = build_facts(layout.assembly, layout.config)
-    run = _Run(provider, facts, design_aliases(design), retries)
+    run = _Run(provider, facts, design_aliases(design), retries, mode)
     rows = tuple(run.row(part, trials) for part in _distinct(facts))
-    return GripperTable(facts.design, provider.name, trials, retries, rows)
+    return GripperTable(facts.design, provider.name, trials, retries, rows, mode)
 
 
 def _distinct(facts: CellFacts) -> list[PartFact]:
@@ -207,6 +227,7 @@ class _Run:
     facts: CellFacts
     aliases: Aliases
     retries: int
+    mode: str
 
     def row(self, part: PartFact, trials: int) -> GripperRow:
         """``trials`` trials of each condition for ``part``."""
@@ -217,9 +238,9 @@ class _Run:
 
     def trial(self, part: PartFact, condition: str, right: tuple[str, ...]) -> GripperTrial:
         """A fresh agent answers, and is told "wrong" until it is right or the retries run out."""
-        agent = Agent(self.provider, gripper_history(self.facts), self.aliases)
+        agent = Agent(self.provider, gripper_history(self.facts, self.mode), self.aliases)
         names = [t.name for t in self.facts.tools]
-        reply = agent.ask(gripper_question(self.facts, part, condition))
+        reply = agent.ask(gripper_question(self.facts, part, condition, self.mode))
         choices: list[str | None] = []
         for attempt in range(self.retries + 1):
             choice = parse_choice(reply.text)

@@ -18,7 +18,9 @@ class _Result(Protocol):
     def save(self, folder: Path) -> list[Path]: ...
 
 
-def run_experiment(name: str, design: Path, llm: str | None, out: Path, *, trials: int = 5) -> list[str]:
+def run_experiment(
+    name: str, design: Path, llm: str | None, out: Path, *, trials: int = 5, mode: str = "language"
+) -> list[str]:
     """Run experiment ``name`` on ``design`` with the ``--llm`` provider; the lines to print."""
     from roboasm.llm.config import resolve_spec
     from roboasm.llm.registry import make_provider
@@ -26,17 +28,17 @@ def run_experiment(name: str, design: Path, llm: str | None, out: Path, *, trial
 
     spec, settings, source = resolve_spec(llm, design)
     provider = make_provider(spec, settings)
-    result = _run(name, design, provider, trials)
+    result = _run(name, design, provider, trials, mode)
     paths = result.save(out)
     who = NOTICE if spec.kind == "builtin" else str(spec)
     return [f"provider: {who} (from {source})", *result.lines(), *(f"wrote {p}" for p in paths)]
 
 
-def _run(name: str, design: Path, chosen: Provider, trials: int) -> _Result:
+def _run(name: str, design: Path, chosen: Provider, trials: int, mode: str) -> _Result:
     if name == "gripper-selection":
         from roboasm.experiments.gripper_selection import run_gripper_selection
 
-        return run_gripper_selection(design, chosen, trials)
+        return run_gripper_selection(design, chosen, trials, mode=mode)
     if name == "debugging":
         from roboasm.experiments.debugging import run_debugging
 

@@ -24,6 +24,10 @@ __all__ = ["GENERIC_CLASS", "MIN_HEIGHT", "SAFE_RADIUS", "answer_question", "cho
 
 GENERIC_CLASS = "part"
 """The class a gripper for general parts lists."""
+GENERIC_WORD = "general"
+"""The word a gripper for general parts is described with."""
+SHORT_WORD = 3
+"""Words this short (``the``, ``for``, ``M8``) say nothing about what a gripper is for."""
 SAFE_RADIUS = 0.1
 """Half-side (m) of the box random positions are drawn from, before any failure."""
 MIN_HEIGHT = 0.15
@@ -56,10 +60,19 @@ def _notice() -> str:
 
 
 def choose_gripper(part: dict[str, Any], tools: list[dict[str, Any]], rejected: set[str]) -> str:
-    """The gripper for ``part`` (``class`` given, or guessed from ``name``), avoiding ``rejected``."""
+    """The gripper for ``part`` (``class`` given, or guessed from ``name``), avoiding ``rejected``.
+
+    Where the tools list the classes they hold, the class decides; where they are described in words
+    only, the words do (the part's, and its guessed class), then a tool for general parts."""
     left = [t for t in tools if t["name"] not in rejected] or tools
-    klass = part.get("class") or guess_entry(str(part.get("name", ""))).part_class
-    for able in (_holding(left, str(klass)), _holding(left, GENERIC_CLASS), _by_words(left, part)):
+    text = str(part.get("name") or part.get("description") or "")
+    klass = str(part.get("class") or guess_entry(text).part_class)
+    for able in (
+        _holding(left, klass),
+        _holding(left, GENERIC_CLASS),
+        _by_words(left, [*words(text), *([klass] if klass != GENERIC_CLASS else [])]),
+        _by_words(left, [GENERIC_WORD]),
+    ):
         if able:
             return str(able[0]["name"])
     return str(left[0]["name"])
@@ -69,13 +82,21 @@ def _holding(tools: list[dict[str, Any]], klass: str) -> list[dict[str, Any]]:
     return [t for t in tools if klass in t.get("holds", [])]
 
 
-def _by_words(tools: list[dict[str, Any]], part: dict[str, Any]) -> list[dict[str, Any]]:
-    """Tools sharing words with the part's name or description, most shared first."""
-    mine = {w for w in words(str(part.get("name") or part.get("description") or "")) if len(w) > 2}
+def _stem(word: str) -> str:
+    """``wheels`` -> ``wheel``: plural and singular name the same thing."""
+    return word[:-1] if word.endswith("s") and len(word) > SHORT_WORD else word
+
+
+def _by_words(tools: list[dict[str, Any]], mine: list[str]) -> list[dict[str, Any]]:
+    """Tools whose name, title or description shares words with ``mine``, most shared first; a word
+    of ours also matches a longer word it begins (``base`` in ``baseplate``)."""
+    ours = {_stem(w) for w in mine if len(w) >= SHORT_WORD}
 
     def shared(tool: dict[str, Any]) -> int:
-        text = " ".join(str(tool.get(k, "")) for k in ("name", "title", "description"))
-        return len(mine & set(words(text)))
+        theirs = {
+            _stem(w) for w in words(" ".join(str(tool.get(k, "")) for k in ("name", "title", "description")))
+        }
+        return sum(any(t == w or (t.startswith(w) and len(w) > SHORT_WORD) for t in theirs) for w in ours)
 
     return sorted((t for t in tools if shared(t) > 0), key=shared, reverse=True)
 
