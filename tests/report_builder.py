@@ -91,7 +91,7 @@ class Built:
 
 def plan_of(layout: Layout) -> list[Subtask]:
     """The built-in planner's plan for ``layout`` as subtasks s01, s02, ..."""
-    steps = decompose(build_facts(layout.assembly, layout.config))
+    steps = decompose(build_facts(layout))
     return [Subtask.model_validate(d) for d in numbered(steps)]
 
 
@@ -151,7 +151,7 @@ def _verify(built: Built, subtask: Subtask, position: int, broken: bool) -> Step
     recorder = _Recorder(built, subtask, planner)
     if broken:
         recorder(BROKEN_REPLY, 1)
-    facts = build_facts(built.layout.assembly, built.layout.config)
+    facts = build_facts(built.layout)
     result = make_sga(planner, facts, subtask.behavior).generate(subtask, recorder)
     return recorder.step(position, result.script)
 

@@ -26,7 +26,7 @@ __all__ = ["build_plan", "build_run"]
 
 def build_plan(layout: Layout) -> list[Subtask]:
     """The built-in planner's plan for ``layout``, with ids s01, s02, ..."""
-    steps = decompose(build_facts(layout.assembly, layout.config))
+    steps = decompose(build_facts(layout))
     return [Subtask.model_validate(d) for d in numbered(steps)]
 
 
@@ -43,7 +43,7 @@ def _marking(judge: Judge, sim: Simulation, marks: list[int]) -> Judge:
 def build_run(layout: Layout, limit: int | None = None) -> tuple[RunRecord, Simulation]:
     """Verify the first ``limit`` subtasks (all by default) and record them as a run."""
     sim = Simulation(layout)
-    facts = build_facts(layout.assembly, layout.config)
+    facts = build_facts(layout)
     plan = build_plan(layout)[:limit]
     record = RunRecord(
         run_id="test-run",

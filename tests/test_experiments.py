@@ -93,7 +93,7 @@ def _key(monkeypatch: pytest.MonkeyPatch) -> None:
 
 @pytest.fixture(scope="module")
 def facts(layout: Layout) -> CellFacts:
-    return build_facts(layout.assembly, layout.config)
+    return build_facts(layout)
 
 
 def _on_the_wire(script: list[Any], run: Callable[[Provider], T]) -> tuple[T, FakeLLM]:

@@ -66,7 +66,7 @@ def _failures(robot: str | None) -> dict[str, list[Failure]]:
 def _scripts(design: Path) -> dict[str, str]:
     """Every distinct script the built-in planner writes for ``design``, by the first case naming it."""
     layout = load_layout(design)
-    facts = build_facts(layout.assembly, layout.config)
+    facts = build_facts(layout)
     assorted = facts.model_copy(update={"mode": "assorted"})
     cases: dict[str, str] = {}
     for subtask in _subtasks(facts):

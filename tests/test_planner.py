@@ -37,7 +37,7 @@ def _assemble(layout: Layout) -> tuple[Simulation, list[str]]:
     result = decompose_task(layout, f"Assemble the {layout.assembly.name}", provider)
     assert result.plan is not None, result.problems
     sim = Simulation(layout)
-    facts = build_facts(layout.assembly, layout.config)
+    facts = build_facts(layout)
     done = generate_scripts(sim, facts, result.plan, provider, max_attempts=3)
     failures = [f"{r.subtask.id}: {r.judgements[-1].feedback}" for r in done if not r.passed]
     assert len(done) == len(result.plan) or failures
@@ -85,7 +85,7 @@ def test_a_design_with_random_names_is_assembled(tmp_path: Path, design: Path) -
 
 
 def test_it_says_it_is_not_a_language_model(layout: Layout) -> None:
-    facts = build_facts(layout.assembly, layout.config)
+    facts = build_facts(layout)
     agent = TaskDecompositionAgent(BuiltinPlanner(), facts, demonstration())
     agent.decompose("Assemble the skateboard truck", plan_check(layout.assembly, layout.config))
     reply = agent.history.runtime[-1].content
@@ -105,7 +105,7 @@ def _after(first: list[Message], failure: Failure) -> str:
 
 
 def test_feedback_changes_the_next_script_by_kind_and_fields_not_words(layout: Layout) -> None:
-    facts = build_facts(layout.assembly, layout.config)
+    facts = build_facts(layout)
     task = '## Subtask (JSON)\n```json\n{"id": "s01", "behavior": "Home", "robot": "robot_left", ' + (
         '"description": "home"}\n```'
     )

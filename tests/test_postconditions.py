@@ -50,7 +50,7 @@ def pulley() -> Run:
 def truck() -> Run:
     """The truck's first ten subtasks by the built-in planner: up to Base inserted on the Kingpin."""
     layout = load_layout(TRUCK)
-    facts = build_facts(layout.assembly, layout.config)
+    facts = build_facts(layout)
     plan = numbered(decompose(facts))[:10]
     run = run_scripts(TRUCK, [(Subtask.model_validate(d), script_for(facts, d, [])) for d in plan])
     assert run.subtasks["s10"].behavior == Behavior.INSERT

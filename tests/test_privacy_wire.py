@@ -51,7 +51,7 @@ def test_no_private_term_is_ever_sent(layout: Layout, monkeypatch: pytest.Monkey
         result = decompose_task(layout, "Assemble the skateboard truck", provider, aliases=aliases)
         assert result.plan is not None
         sim = Simulation(layout)
-        facts = build_facts(layout.assembly, layout.config)
+        facts = build_facts(layout)
         done = generate_scripts(sim, facts, result.plan[:6], provider, aliases=aliases, max_attempts=3)
     assert [r.passed for r in done] == [True] * 6
     assert "no Kingpin from Powell-Peralta" in done[0].judgements[0].feedback  # revealed, then run

@@ -37,18 +37,18 @@ def _code(body: str) -> str:
 
 def _kingpin_pick(layout: Layout) -> tuple[Simulation, Subtask]:
     """A cell where the kingpin's gripper is mounted (by the built-in planner's ChangeTool), and the Pick."""
-    steps = decompose(build_facts(layout.assembly, layout.config))
+    steps = decompose(build_facts(layout))
     plan = [Subtask.model_validate(d) for d in numbered(steps[:2])]
     assert plan[0].behavior == Behavior.CHANGE_TOOL and plan[1].behavior == Behavior.PICK
     sim = Simulation(layout)
-    done = generate_scripts(sim, build_facts(layout.assembly, layout.config), plan[:1], BuiltinPlanner())
+    done = generate_scripts(sim, build_facts(layout), plan[:1], BuiltinPlanner())
     assert done[0].passed
     return sim, plan[1]
 
 
 def _replies(layout: Layout, pick: Subtask) -> list[str]:
     robot, part = repr(pick.robot), repr(pick.part)
-    right = script_for(build_facts(layout.assembly, layout.config), pick.model_dump(mode="json"), [])
+    right = script_for(build_facts(layout), pick.model_dump(mode="json"), [])
     return [
         _code("def main(workcell: Workcell) -> None\n    pass\n"),
         _code(
@@ -66,7 +66,7 @@ def _replies(layout: Layout, pick: Subtask) -> list[str]:
 
 
 def _generate(layout: Layout, sim: Simulation, pick: Subtask, provider: Provider) -> ScriptResult:
-    agent = make_sga(provider, build_facts(layout.assembly, layout.config), Behavior.PICK)
+    agent = make_sga(provider, build_facts(layout), Behavior.PICK)
     return agent.generate(pick, script_judge(pick, sim), max_attempts=6)
 
 
@@ -103,10 +103,10 @@ def test_every_feedback_path_then_a_verified_pick(kind: str, layout: Layout, tmp
 
 
 def test_every_sga_of_a_run_shares_a_byte_identical_prefix(layout: Layout) -> None:
-    facts = build_facts(layout.assembly, layout.config)
+    facts = build_facts(layout)
     histories = [make_sga(BuiltinPlanner(), facts, b).history for b in (Behavior.PICK, Behavior.FASTEN)]
     first, second = (h.messages() for h in histories)
     assert first[:3] == second[:3]  # role + rules, assembly + workcell, API reference
     assert first[3] != second[3] and "Fasten" in second[3].content  # the behavior's own examples
-    again = make_sga(BuiltinPlanner(), build_facts(layout.assembly, layout.config), Behavior.PICK)
+    again = make_sga(BuiltinPlanner(), build_facts(layout), Behavior.PICK)
     assert again.history.messages() == first

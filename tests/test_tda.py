@@ -26,7 +26,7 @@ TASK = "Assemble the skateboard truck"
 
 def truck_plan(layout: Layout) -> list[dict[str, Any]]:
     """A sound plan for the truck, as a model would write it."""
-    steps = decompose(build_facts(layout.assembly, layout.config))
+    steps = decompose(build_facts(layout))
     return numbered(steps)
 
 

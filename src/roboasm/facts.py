@@ -15,7 +15,9 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from roboasm.types import PartId, Vec3
 
-__all__ = ["FACTS_HEADING", "CellFacts", "PartFact", "RobotFact", "ToolFact", "facts_from_text"]
+__all__ = ["FACTS_HEADING", "CellFacts", "FrameFact", "PartFact", "RobotFact", "ToolFact", "facts_from_text"]
+
+Quaternion = tuple[float, float, float, float]
 
 FACTS_HEADING = "## Design and cell facts (JSON)"
 """The heading line directly above the facts' JSON block in a prompt."""
@@ -36,10 +38,18 @@ class PartFact(_Frozen):
     part_class: str
     mass: float = Field(description="kg")
     size: Vec3 = Field(description="Bounding-box extents in the part's frame (m).")
+    centre: Vec3 = Field(
+        default=(0.0, 0.0, 0.0),
+        description="Centre of its bounding box in the part's frame (m). The part's frame is its CAD "
+        "product frame: its origin is the CAD model's origin, which need not be the part's middle.",
+    )
     host: PartId | None = Field(default=None, description="Part it goes onto or into; None for the base.")
     relation: str = Field(description="base, onto, into or against.")
     insert_axis: Vec3 | None = Field(default=None, description="Insertion direction, assembly frame.")
     threaded: bool = Field(default=False, description="Run down a thread: needs a ratcheting tool.")
+    grasp_tools: tuple[str, ...] = Field(
+        default=(), description="Tools with a grasp frame for it (``grasp_pose(part, tool)``)."
+    )
 
 
 class ToolFact(_Frozen):
@@ -53,8 +63,16 @@ class ToolFact(_Frozen):
     max_width: float
     max_mass: float
     stroke: float
-    ratcheting: bool
+    ratcheting: bool = Field(description="Can run nuts and screws down a thread (``fasten()``).")
     rack_position: Vec3 | None = Field(default=None, description="Its rack slot in the world (m).")
+    rack_side: str | None = Field(
+        default=None, description="The robot on whose side of the rack it hangs (nearest base); None: both."
+    )
+    finger_length: float = Field(default=0.05, description="Fingers reach this far behind the TCP (m).")
+    finger_size: tuple[float, float] = Field(
+        default=(0.01, 0.02),
+        description="A finger's thickness along the closing direction (TCP x) and width across (TCP y), m.",
+    )
 
 
 class RobotFact(_Frozen):
@@ -64,6 +82,23 @@ class RobotFact(_Frozen):
     mounted: str | None = None
     camera: str | None = None
     base_position: Vec3 = Field(default=(0.0, 0.0, 0.0), description="Its base in the world (m).")
+    base_quaternion: Quaternion = Field(default=(1.0, 0.0, 0.0, 0.0), description="Its base's (w, x, y, z).")
+    reach: float = Field(default=0.0, description="Farthest its wrist centre gets from its shoulder (m).")
+    camera_noise_position: float | None = Field(
+        default=None, description="Std. dev. of its camera's detected position, per axis (m)."
+    )
+    camera_noise_angle_deg: float | None = Field(
+        default=None, description="Std. dev. of its camera's detected rotation (degrees)."
+    )
+    camera_fov_deg: float | None = Field(default=None, description="Its camera's vertical field of view.")
+
+
+class FrameFact(_Frozen):
+    """A named frame (``workcell.frame(name)``) in the world frame at the start of a run."""
+
+    name: str
+    position: Vec3 = Field(description="m")
+    quaternion: Quaternion = Field(description="(w, x, y, z)")
 
 
 class CellFacts(_Frozen):
@@ -76,6 +111,9 @@ class CellFacts(_Frozen):
     tools: tuple[ToolFact, ...]
     robots: tuple[RobotFact, ...]
     cameras: tuple[str, ...] = ()
+    frames: tuple[FrameFact, ...] = Field(
+        default=(), description="slot:<part> (kitted mode), vise, rack:<tool>, home:<robot>."
+    )
 
     def part(self, part: str) -> PartFact:
         """The part with id ``part`` (KeyError if unknown)."""
@@ -83,6 +121,13 @@ class CellFacts(_Frozen):
             if fact.id == part:
                 return fact
         raise KeyError(part)
+
+    def frame(self, name: str) -> FrameFact:
+        """The frame called ``name`` (KeyError if the facts do not give it)."""
+        for fact in self.frames:
+            if fact.name == name:
+                return fact
+        raise KeyError(name)
 
     def block(self) -> str:
         """The facts as the JSON block the prompts carry (heading included)."""

@@ -167,7 +167,7 @@ def run_assembly_experiment(design: Path, provider: Provider, max_attempts: int 
     from roboasm.workcell.sim import Simulation
 
     layout = load_layout(design)
-    facts = build_facts(layout.assembly, layout.config)
+    facts = build_facts(layout)
     runner = _Runner(provider, facts, Simulation(layout), design_aliases(design), max_attempts)
     steps = [
         StepOutcome(title, text, runner.group(subtasks)) for title, text, subtasks in experiment_plan(facts)

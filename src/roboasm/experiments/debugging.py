@@ -190,7 +190,7 @@ def run_debugging(
     from roboasm.workcell.layout import load_layout
 
     layout = load_layout(design)
-    facts = build_facts(layout.assembly, layout.config)
+    facts = build_facts(layout)
     sim = Simulation(layout)
     name = _robot(sim, robot)
     subtask = Subtask(

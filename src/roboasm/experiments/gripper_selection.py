@@ -205,7 +205,7 @@ def run_gripper_selection(
     from roboasm.workcell.layout import load_layout
 
     layout = load_layout(design)
-    facts = build_facts(layout.assembly, layout.config)
+    facts = build_facts(layout)
     run = _Run(provider, facts, design_aliases(design), retries, mode)
     rows = tuple(run.row(part, trials) for part in _distinct(facts))
     return GripperTable(facts.design, provider.name, trials, retries, rows, mode)

@@ -40,7 +40,7 @@ def decompose_task(
     layout: Layout, task: str, provider: Provider, *, aliases: Aliases | None = None, max_attempts: int = 3
 ) -> PlanResult:
     """Decompose ``task`` for the design and cell of ``layout``; the plan is verified."""
-    facts = build_facts(layout.assembly, layout.config)
+    facts = build_facts(layout)
     agent = TaskDecompositionAgent(provider, facts, demonstration(), aliases)
     return agent.decompose(task, plan_check(layout.assembly, layout.config), max_attempts)
 

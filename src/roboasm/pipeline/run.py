@@ -79,7 +79,7 @@ class Pipeline:
     ) -> None:
         self.store, self.layout, self.provider, self.options = store, layout, provider, options
         self.aliases, self.say = aliases, progress or (lambda line: None)
-        self.facts = build_facts(layout.assembly, layout.config)
+        self.facts = build_facts(layout)
         self.jobs: dict[int, _Job] = {}
         self.pool = ThreadPoolExecutor(options.parallel) if options.parallel > 1 else None
 
