@@ -74,9 +74,11 @@ class Pose(BaseModel):
 
     model_config = ConfigDict(frozen=True)
 
-    position: Vec3 = (0.0, 0.0, 0.0)
-    quaternion: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
-    frame: str = "world"
+    position: Vec3 = Field(default=(0.0, 0.0, 0.0), description="x, y, z in metres.")
+    quaternion: tuple[float, float, float, float] = Field(
+        default=(1.0, 0.0, 0.0, 0.0), description="The rotation as a unit quaternion (w, x, y, z)."
+    )
+    frame: str = Field(default="world", description="The frame it is in: world, or a named frame.")
 
     @model_validator(mode="after")
     def _unit_quaternion(self) -> Self:

@@ -8,7 +8,13 @@ name :meth:`Workcell.frame` accepts); lengths are metres, angles radians.
 Named frames: ``home:<robot>``, ``approach:<part>`` (the part's mate pose backed off along
 its insertion axis until it clears its host: a straight insert() starts there), ``slot:<part>``
 (its kit-tray slot), ``mate:<part>`` (its design pose in the assembly clamped in the vise),
-``rack:<tool>`` (the tool's rack slot), ``vise``.
+``rack:<tool>`` (the tool's rack slot), ``vise``. The world frame has its origin at the centre of
+the table top, z up.
+
+Grasp convention: the TCP sits at the finger tips; TCP +z points out of the flange along the tool
+(towards the part at a grasp); the fingers close along TCP x, and a finger's width lies along TCP y.
+A part's frame is its CAD product frame (its origin is the CAD model's, not necessarily the part's
+middle; the facts give its size and the offset of its bounding-box centre from that origin).
 """
 
 from __future__ import annotations
@@ -40,6 +46,8 @@ class Gripper(Protocol):
     def held_grasp(self) -> Pose | None:
         """The TCP pose relative to the held part (the grasp it actually has), or None if empty.
 
+        In the part's frame (its CAD product frame), like :meth:`Workcell.grasp_pose`: TCP at the
+        finger tips, +z along the tool towards the part, fingers closing along x.
         ``frame("approach:<part>") ∘ held_grasp`` is where the TCP must go to bring the part there.
         """
         ...
@@ -58,9 +66,14 @@ class Gripper(Protocol):
     def grasp(self, part: str) -> None:
         """Close on ``part``, which must lie between the open fingers.
 
-        The part is held at the relative pose it actually had (an off-centre grasp stays
-        off-centre). Raises GraspError if this tool cannot hold the part, or it is not between
-        the fingers, and ToolError if the fingers already hold something.
+        Between the fingers means, in the TCP frame (TCP at the finger tips, +z along the tool
+        towards the part): the part's bounding box lies within half the opening either side of the
+        TCP along x, the direction the fingers close in; it overlaps the fingers' width along y
+        (``finger_size``, thickness along x and width along y) and their length along z, from
+        ``-finger_length`` (towards the flange) to 0 (the tips). Its width along x must be within
+        the tool's grip range. The part is held at the relative pose it actually had (an off-centre
+        grasp stays off-centre). Raises GraspError if this tool cannot hold the part, or it is not
+        between the fingers, and ToolError if the fingers already hold something.
         """
         ...
 
@@ -152,7 +165,17 @@ class Camera(Protocol):
         ...
 
     def detect(self, part: str) -> Detection:
-        """Estimate the pose of ``part`` (world frame, with noise). Raises DetectionError if not visible."""
+        """Estimate the pose of ``part`` (world frame, with noise). Raises DetectionError if not visible.
+
+        The noise is Gaussian, drawn afresh at every call (seeded, so a run repeats exactly): a
+        standard deviation of 0.5 mm per axis on the position and 0.2 degrees about a random axis on
+        the rotation (the camera defaults; the facts give each camera's own figures). ``confidence``
+        is always 0.95: it is fixed, not a measure of this estimate. Visible means that the centre
+        of the part's bounding box lies in the camera's field of view, 0.03 to 2.0 m in front of it
+        (a wrist camera looks along the tool), and that the ray from the camera to that centre
+        meets the part before anything else; otherwise DetectionError says which. In assorted mode
+        ``frame("slot:<part>")`` raises DetectionError too: find the part with a camera.
+        """
         ...
 
 
@@ -214,5 +237,16 @@ class Workcell(Protocol):
         ...
 
     def grasp_pose(self, part: str, tool: str) -> Pose:
-        """Where the TCP of ``tool`` goes to grasp ``part``, relative to the part's frame."""
+        """Where the TCP of ``tool`` goes to grasp ``part``, relative to the part's frame.
+
+        The TCP goes to ``frame("slot:<part>") ∘ grasp_pose`` (or a detected pose ∘ grasp_pose) to
+        pick the part. TCP at the finger tips, +z along the tool towards the part, fingers closing
+        along x (see :meth:`Gripper.grasp`). The grasp_pose of a part for a tool is the one to use
+        for Pick: the grasps ``roboasm init`` generates are checked to let the part be inserted
+        while held there (the fingers, the tool and the wrist clear everything assembled before it
+        along the whole insertion from ``approach:<part>``); a grasp written by hand in
+        ``workcell.toml``, as in the bundled designs, is used as written, and their verified
+        built-in plans insert every part held so. Another grasp may put the fingers in the host's
+        way. NameNotFoundError lists the (part, tool) pairs that have one.
+        """
         ...

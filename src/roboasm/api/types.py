@@ -43,6 +43,9 @@ class ToolInfo(_Frozen):
     holds: list[str] = Field(description="Part classes it can hold.")
     mounted_on: str | None = Field(default=None, description="Robot it is mounted on, or None (in the rack).")
     stroke: float = Field(description="Finger opening (m).")
+    ratcheting: bool = Field(
+        description="True if it ratchets: it runs nuts and screws down a thread (fasten())."
+    )
 
 
 class Detection(_Frozen):

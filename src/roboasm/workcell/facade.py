@@ -237,6 +237,7 @@ class Facade:
                 holds=list(g.holds.classes),
                 mounted_on=state.tools[g.name].robot,
                 stroke=g.stroke,
+                ratcheting=g.ratcheting,
             )
             for g in self._sim.layout.config.grippers
         ]

@@ -24,9 +24,12 @@ from roboasm.workcell.state import Detected
 if TYPE_CHECKING:
     from roboasm.workcell.sim import Simulation
 
-__all__ = ["FAR", "NEAR", "Vision"]
+__all__ = ["CONFIDENCE", "FAR", "NEAR", "Vision"]
 
 NEAR, FAR = 0.03, 2.0
+"""The nearest and farthest (m) a part's centre can be in front of a camera to be seen."""
+CONFIDENCE = 0.95
+"""The confidence every detection reports: a fixed figure, not a measure of the estimate."""
 Mat = NDArray[np.float64]
 
 
@@ -52,7 +55,9 @@ class Vision:
         self._in_view(camera, spec, cam, centre, part)
         self._unoccluded(camera, cam[:3, 3], centre, part)
         estimate = self._noisy(truth, spec)
-        detection = Detection(part=part, pose=Pose.from_matrix(estimate), camera=camera, confidence=0.95)
+        detection = Detection(
+            part=part, pose=Pose.from_matrix(estimate), camera=camera, confidence=CONFIDENCE
+        )
         self._remember(part, detection)
         return detection
 
