@@ -15,6 +15,7 @@ from typing import Protocol
 
 from roboasm.agents.agent import Agent, History
 from roboasm.agents.aliases import Aliases
+from roboasm.agents.cycle import attempt_cycle
 from roboasm.agents.prompts import render
 from roboasm.facts import CellFacts
 from roboasm.failures import Failure
@@ -143,13 +144,8 @@ class ScriptGenerationAgent:
 
     def generate(self, subtask: Subtask, judge: Judge, max_attempts: int = 5) -> ScriptResult:
         """Ask for a script for ``subtask`` until ``judge`` passes one, at most ``max_attempts`` times."""
-        reply = self.start(subtask)
-        judgements: list[Judgement] = []
-        for attempt in range(1, max_attempts + 1):
-            verdict = judge(reply.text, attempt)
-            judgements.append(verdict)
-            if verdict.passed:
-                return ScriptResult(subtask, verdict.script, judgements, self.history, list(self.agent.usage))
-            if attempt < max_attempts:
-                reply = self.revise(attempt, verdict)
-        return ScriptResult(subtask, None, judgements, self.history, list(self.agent.usage))
+        judgements = attempt_cycle(
+            lambda: self.start(subtask), lambda reply, k: judge(reply.text, k), self.revise, max_attempts
+        )
+        script = judgements[-1].script if judgements[-1].passed else None
+        return ScriptResult(subtask, script, judgements, self.history, list(self.agent.usage))

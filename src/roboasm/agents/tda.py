@@ -12,10 +12,11 @@ from dataclasses import dataclass, field
 
 from roboasm.agents.agent import Agent, History
 from roboasm.agents.aliases import Aliases
+from roboasm.agents.cycle import attempt_cycle
 from roboasm.agents.plans import parse_plan, plan_json
 from roboasm.agents.prompts import render
 from roboasm.facts import CellFacts
-from roboasm.llm.base import Message, Provider, Usage
+from roboasm.llm.base import Message, Provider, Reply, Usage
 from roboasm.types import Subtask
 
 __all__ = ["PlanCheck", "PlanResult", "TaskDecompositionAgent", "tda_history"]
@@ -75,13 +76,31 @@ class TaskDecompositionAgent:
 
     def decompose(self, task: str, check: PlanCheck, max_attempts: int = 3) -> PlanResult:
         """Ask for a plan for ``task`` until it parses and passes ``check`` (``max_attempts`` at most)."""
-        prompt = render("tda_task.j2", task=task)
-        problems: list[str] = []
-        for attempt in range(1, max_attempts + 1):
-            plan, problems = parse_plan(self.agent.ask(prompt).text)
-            if plan is not None:
-                problems = check(plan)
-            if not problems:
-                return PlanResult(plan, attempt, [], self.history, list(self.agent.usage))
-            prompt = render("tda_feedback.j2", attempt=attempt, problems=problems)
-        return PlanResult(None, max_attempts, problems, self.history, list(self.agent.usage))
+
+        def judge(reply: Reply, attempt: int) -> _PlanJudgement:
+            plan, problems = parse_plan(reply.text)
+            return _PlanJudgement(plan, check(plan) if plan is not None else problems)
+
+        def again(attempt: int, judged: _PlanJudgement) -> Reply:
+            return self.agent.ask(render("tda_feedback.j2", attempt=attempt, problems=judged.problems))
+
+        first = render("tda_task.j2", task=task)
+        judgements = attempt_cycle(lambda: self.agent.ask(first), judge, again, max_attempts)
+        last = judgements[-1]
+        plan = last.plan if last.passed else None
+        return PlanResult(
+            plan, len(judgements), [] if last.passed else last.problems, self.history, list(self.agent.usage)
+        )
+
+
+@dataclass(frozen=True)
+class _PlanJudgement:
+    """One reply's plan (None if it did not parse) and its problems."""
+
+    plan: list[Subtask] | None
+    problems: list[str]
+
+    @property
+    def passed(self) -> bool:
+        """A plan that parsed with no problem."""
+        return self.plan is not None and not self.problems

@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from roboasm.agents.cycle import attempt_cycle
 from roboasm.agents.sga import Judgement, ScriptGenerationAgent
 from roboasm.api.types import LogEntry
 from roboasm.errors import InputError
@@ -224,13 +225,13 @@ def _iterate(
     agent: ScriptGenerationAgent, subtask: Subtask, judge: PositionsJudge, task: str, max_iterations: int
 ) -> Judgement:
     """Ask, judge, feed the error back, until a script passes or the iterations run out."""
-    reply = agent.start(subtask, note=task)
-    for iteration in range(1, max_iterations + 1):
-        verdict = judge(reply.text, iteration)
-        if verdict.passed or iteration == max_iterations:
-            return verdict
-        reply = agent.revise(iteration, verdict)
-    raise AssertionError("unreachable")  # pragma: no cover
+    judgements = attempt_cycle(
+        lambda: agent.start(subtask, note=task),
+        lambda reply, k: judge(reply.text, k),
+        agent.revise,
+        max_iterations,
+    )
+    return judgements[-1]
 
 
 def _robot(sim: Simulation, robot: str | None) -> str:

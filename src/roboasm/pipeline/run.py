@@ -18,6 +18,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 from roboasm.agents.aliases import Aliases
+from roboasm.agents.cycle import attempt_cycle
 from roboasm.agents.plans import plan_json
 from roboasm.agents.sga import Judgement, ScriptGenerationAgent
 from roboasm.agents.tda import TaskDecompositionAgent
@@ -177,31 +178,55 @@ class Pipeline:
         """Judge replies for one subtask until one passes (None) or attempts run out (the failure)."""
         job = self._job(subtask, position)
         judge = script_judge(subtask, sim, self.store.folder / "attempts")
-        done = self.store.attempt_count(subtask.id)
-        reply, seconds = self._first(job, subtask)
-        for k in range(1, self.options.max_attempts + 1):
+
+        def judged(timed: tuple[Reply, float], attempt: int) -> Judgement:
+            reply, seconds = timed
             mark, start = len(sim.log), time.monotonic()
-            verdict = judge(reply.text, done + k)
-            judged = time.monotonic() - start
-            self._record(job, subtask, done + k, reply, verdict, seconds=seconds, judged=judged)
-            if verdict.passed and verdict.script is not None:
-                state = sim.snapshot().to_json()
-                self.store.verify(
-                    position, verdict.script, sim.log[mark:], state, replaced=job.reuse is not None
+            verdict = judge(reply.text, attempt)
+            self._record(
+                job, subtask, attempt, reply, verdict, seconds=seconds, judged=time.monotonic() - start
+            )
+            if verdict.passed:
+                self._verified(job, subtask, verdict, position=position, attempt=attempt, sim=sim, mark=mark)
+            else:
+                self.say(
+                    f"{subtask.id} {subtask.behavior.value}: attempt {attempt} failed at {verdict.stage}"
                 )
-                spent = f"{self.provider.budget.calls} calls, {self.provider.budget.tokens} tokens so far"
-                self.say(f"{subtask.id} {subtask.behavior.value}: verified (attempt {done + k}; {spent})")
-                del self.jobs[position]
-                return None
-            self.say(f"{subtask.id} {subtask.behavior.value}: attempt {done + k} failed at {verdict.stage}")
-            if k == self.options.max_attempts or verdict.failure is None:
-                return verdict.failure
+            return verdict
+
+        def again(attempt: int, verdict: Judgement) -> tuple[Reply, float]:
             if job.manual:
                 raise StopConditionError(
                     f"the script put in place for {subtask.id} fails: {verdict.feedback}"
                 )
-            reply, seconds = self._next(job, subtask, done + k, verdict)
-        return None  # pragma: no cover - the loop always returns
+            return self._next(job, subtask, attempt, verdict)
+
+        done = self.store.attempt_count(subtask.id)
+        cycle = attempt_cycle(
+            lambda: self._first(job, subtask), judged, again, self.options.max_attempts, start=done + 1
+        )
+        last = cycle[-1]
+        assert last.passed or last.failure is not None, "a failed attempt always has its failure"
+        return None if last.passed else last.failure
+
+    def _verified(
+        self,
+        job: _Job,
+        subtask: Subtask,
+        verdict: Judgement,
+        *,
+        position: int,
+        attempt: int,
+        sim: Simulation,
+        mark: int,
+    ) -> None:
+        """Store the verified script, the motion log from ``mark`` and the state it left."""
+        assert verdict.script is not None, "a verified attempt has its script"
+        state = sim.snapshot().to_json()
+        self.store.verify(position, verdict.script, sim.log[mark:], state, replaced=job.reuse is not None)
+        spent = f"{self.provider.budget.calls} calls, {self.provider.budget.tokens} tokens so far"
+        self.say(f"{subtask.id} {subtask.behavior.value}: verified (attempt {attempt}; {spent})")
+        del self.jobs[position]
 
     def _next(self, job: _Job, subtask: Subtask, attempt: int, verdict: Judgement) -> tuple[Reply, float]:
         """The reply after a failed one: the SGA revises, or writes anew if a reused script failed."""
