@@ -28,12 +28,13 @@ from typing import Any
 
 from roboasm.agents.agent import Agent, History
 from roboasm.agents.aliases import Aliases
+from roboasm.agents.cycle import attempt_cycle
 from roboasm.errors import InputError
 from roboasm.experiments.blocks import GRIPPER_HEADING, block, parse_choice
 from roboasm.experiments.tables import markdown_table, percent, provider_label, write_csv, write_json
 from roboasm.experiments.templates import render
 from roboasm.facts import CellFacts, PartFact, ToolFact
-from roboasm.llm.base import Message, Provider
+from roboasm.llm.base import Message, Provider, Reply
 
 __all__ = [
     "CONDITIONS",
@@ -240,15 +241,29 @@ class _Run:
         """A fresh agent answers, and is told "wrong" until it is right or the retries run out."""
         agent = Agent(self.provider, gripper_history(self.facts, self.mode), self.aliases)
         names = [t.name for t in self.facts.tools]
-        reply = agent.ask(gripper_question(self.facts, part, condition, self.mode))
-        choices: list[str | None] = []
-        for attempt in range(self.retries + 1):
-            choice = parse_choice(reply.text)
-            choices.append(choice)
-            if choice in right or attempt == self.retries:
-                break
-            retry = (
-                render("gripper_retry.j2") if choice in names else render("gripper_invalid.j2", names=names)
+
+        def judge(reply: Reply, attempt: int) -> _Choice:
+            return _Choice(parse_choice(reply.text), right)
+
+        def again(attempt: int, said: _Choice) -> Reply:
+            known = said.choice in names
+            return agent.ask(
+                render("gripper_retry.j2") if known else render("gripper_invalid.j2", names=names)
             )
-            reply = agent.ask(retry)
-        return GripperTrial(tuple(choices), right)
+
+        first = gripper_question(self.facts, part, condition, self.mode)
+        choices = attempt_cycle(lambda: agent.ask(first), judge, again, self.retries + 1)
+        return GripperTrial(tuple(c.choice for c in choices), right)
+
+
+@dataclass(frozen=True)
+class _Choice:
+    """One answer: the gripper named (None: no valid answer) and the right ones."""
+
+    choice: str | None
+    right: tuple[str, ...]
+
+    @property
+    def passed(self) -> bool:
+        """The named gripper can pick the part."""
+        return self.choice in self.right
