@@ -311,11 +311,12 @@ def test_a_rollback_under_parallel_uses_no_reply_fetched_before_it(
         _tag(a.reply): (s, a) for s in record.steps for a in s.attempts if a.model != "reused verified script"
     }
     assert not dropped & used.keys(), "a reply prefetched before the rollback was judged after it"
-    assert [(a.passed, _tag(a.reply) is not None and _tag(a.reply) > redo) for a in blocked.attempts] == [
-        (False, False),
-        (False, False),
-        (True, True),
-    ]
+    # the blocked step fails twice before the rollback, then passes on a reply asked for after it (its
+    # request can arrive before s05's new one: both are sent at once, so only the order of its own counts)
+    tags = [_tag(a.reply) for a in blocked.attempts]
+    assert [a.passed for a in blocked.attempts] == [False, False, True]
+    assert all(t is not None and t < redo for t in tags[:2]), tags
+    assert tags[2] is not None and tags[2] > max(t for t in tags[:2] if t is not None), tags
 
 
 def _position(record: RunRecord, step: str) -> int:

@@ -83,13 +83,13 @@ def _holding(tools: list[dict[str, Any]], klass: str) -> list[dict[str, Any]]:
 
 
 def _stem(word: str) -> str:
-    """``wheels`` -> ``wheel``: plural and singular name the same thing."""
+    """``gears`` -> ``gear``: plural and singular name the same thing."""
     return word[:-1] if word.endswith("s") and len(word) > SHORT_WORD else word
 
 
 def _by_words(tools: list[dict[str, Any]], mine: list[str]) -> list[dict[str, Any]]:
     """Tools whose name, title or description shares words with ``mine``, most shared first; a word
-    of ours also matches a longer word it begins (``base`` in ``baseplate``)."""
+    of ours also matches a longer word it begins (``gear`` in ``gearbox``)."""
     ours = {_stem(w) for w in mine if len(w) >= SHORT_WORD}
 
     def shared(tool: dict[str, Any]) -> int:
