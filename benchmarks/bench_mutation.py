@@ -30,7 +30,9 @@ Each mutant is written over the real source file (so that a sandboxed child star
 module's tests are run with ``pytest -x -q -p no:cacheprovider`` under a timeout, and the original
 bytes and mtime are put back in ``finally`` (also on Ctrl-C or SIGTERM). A mutant is *killed* if the
 tests fail, *timeout* if they run past 3x the clean run (counted as detected), *survived* if they pass.
-Tests that already fail on the clean tree are deselected first, and named.
+Tests that already fail on the clean tree are deselected first, and named. The test files run in the
+order given, so the file of the first failing test (printed per mutant, counted per module) is one
+that kills the mutant while the files before it let it live.
 """
 
 from __future__ import annotations
@@ -50,10 +52,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 _VERIFY_TESTS = (
-    "tests/test_mutants_verify.py",  # first: fast, and written to kill what the others let live
     "tests/test_postconditions.py",
     "tests/test_wrong_scripts.py",
     "tests/test_verify.py",
+    "tests/test_mutants_verify.py",  # last: what it kills, the others let live
 )
 TARGETS: dict[str, tuple[str, tuple[str, ...]]] = {
     "happened": ("src/roboasm/verify/happened.py", _VERIFY_TESTS),
@@ -100,6 +102,8 @@ class Outcome:
     mutant: Mutant
     status: str  # killed, survived, timeout
     seconds: float
+    killer: str = ""
+    """The test file of the first failing test (with ``-x``, the files before it let the mutant live)."""
 
 
 def _parents(tree: ast.AST) -> dict[ast.AST, ast.AST]:
@@ -292,7 +296,7 @@ def run_module(
             fresh = stat.st_mtime + 1000 + n
             os.utime(path, (fresh, fresh))
             _drop_bytecode(path)
-            code, _, seconds = _pytest(tests, deselect, timeout)
+            code, out, seconds = _pytest(tests, [*deselect, "-rfE"], timeout)
         finally:
             path.write_bytes(original)
             os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
@@ -300,10 +304,13 @@ def run_module(
         status = "timeout" if code is None else "survived" if code == 0 else "killed"
         if code == 5:
             raise SystemExit(f"no test ran for {key}: check TARGETS")
-        outcomes.append(Outcome(mutant, status, seconds))
+        first = re.search(r"^(?:FAILED|ERROR) (tests/[^:\s]+)", out, re.MULTILINE)
+        killer = first.group(1) if first and status == "killed" else ""
+        outcomes.append(Outcome(mutant, status, seconds, killer))
         where = f"{rel}:{mutant.line}"
         print(
-            f"   [{n + 1}/{len(found)}] {status:8} {seconds:5.1f} s  {where}  {_short(mutant.mutated, 70)}",
+            f"   [{n + 1}/{len(found)}] {status:8} {seconds:5.1f} s  {where}  {_short(mutant.mutated, 60)}"
+            + (f"  ({Path(killer).name})" if killer else ""),
             flush=True,
         )
     return outcomes, left_out
@@ -319,6 +326,14 @@ def report(key: str, outcomes: list[Outcome], not_run: int) -> str:
         + f", killed {killed}, timeout {timeout}, survived {len(outcomes) - killed - timeout}"
         + (f", not run {not_run} (sampled out or out of time)" if not_run else "")
     ]
+    by_file: dict[str, int] = {}
+    for o in outcomes:
+        if o.killer:
+            by_file[o.killer] = by_file.get(o.killer, 0) + 1
+    if by_file:
+        lines.append(
+            "  first failing test file: " + ", ".join(f"{Path(f).name} {n}" for f, n in by_file.items())
+        )
     for o in outcomes:
         if o.status == "survived":
             m = o.mutant

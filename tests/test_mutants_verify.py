@@ -2,7 +2,8 @@
 
 Each test names the mutants it kills. The log rules of :mod:`roboasm.verify.happened` are judged on
 hand-made motion logs (what a command's effects say), with the pulley block's layout for the names;
-no simulation runs.
+the numbers of the postconditions' failures (their ``fields``, what the feedback's facts and the
+run store carry) on the pulley block's real states, perturbed as in ``test_postconditions.py``.
 """
 
 from __future__ import annotations
@@ -10,14 +11,18 @@ from __future__ import annotations
 from types import SimpleNamespace
 from typing import Any
 
+import numpy as np
 import pytest
 
 from roboasm.api.types import LogEntry
 from roboasm.types import Behavior, Subtask
 from roboasm.verify.happened import what_happened
+from roboasm.verify.postconditions import POSITION_TOL, verify_subtask
 from roboasm.workcell.layout import load_layout
 
 from .conftest import ROOT
+from .pulley_run import Run, pulley_run
+from .test_postconditions import _insertion_axis, _shift
 
 PULLEY = ROOT / "examples" / "pulley_block"
 
@@ -80,3 +85,74 @@ def test_a_pick_that_grasps_its_own_part_passes_and_a_failed_command_counts_for_
         index=3, robot="robot_left", command="grasp", result="error", effects={"grasped": "part_04"}
     )
     assert what_happened(_task(Behavior.PICK), sim, [grasp, failed]) is None
+
+
+# --- postconditions: the numbers of a failure are data (its fields), not only words -------------
+@pytest.fixture(scope="module")
+def pulley() -> Run:
+    """The pulley block assembled by its bundled example scripts (s01 ... s33)."""
+    return pulley_run()
+
+
+def _fields(pulley: Run, step: str, log: bool = True) -> dict[str, Any]:
+    subtask, before = pulley.subtasks[step], pulley.before[step]
+    failure = verify_subtask(subtask, before, pulley.sim, pulley.logs[step] if log else [])
+    assert failure is not None, f"{step} was verified"
+    return dict(failure.fields)
+
+
+def test_a_base_part_off_its_clamp_pose_reports_the_offset_in_mm(pulley: Run) -> None:
+    """Kills the mm scale of ``offset_mm`` (``offset * 1e3`` -> 0 or 1e4) in ``_at_clamp_pose``."""
+    pulley.at("s05")
+    _shift(pulley.sim, "part_01", np.array([1.5 * POSITION_TOL, 0.0, 0.0]))
+    assert _fields(pulley, "s05") == {"offset_mm": pytest.approx(1.5, abs=0.01)}
+
+
+@pytest.mark.parametrize(("change", "short_mm"), [("short", 1.5), ("past", -1.5)])
+def test_a_part_off_its_seat_reports_short_lateral_and_angle_as_numbers(
+    pulley: Run, change: str, short_mm: float
+) -> None:
+    """Kills the scale (1e3) and the rounding (2 places) of ``short_mm``, ``lateral_mm`` and
+    ``angle_deg`` in ``seat_failure``: short is signed (past the seat is negative)."""
+    subtask, _ = pulley.at("s11")
+    axis = _insertion_axis(pulley.sim, subtask)
+    _shift(pulley.sim, "part_02", 1.5 * POSITION_TOL * (-axis if change == "short" else axis))
+    fields = _fields(pulley, "s11")
+    assert fields == {
+        "short_mm": pytest.approx(short_mm, abs=0.01),
+        "lateral_mm": pytest.approx(0.0, abs=0.01),
+        "angle_deg": pytest.approx(0.0, abs=0.01),
+    }
+    assert all(round(v, 2) == v for v in fields.values())
+
+
+def test_a_carried_part_off_its_target_reports_the_distance_in_mm(pulley: Run) -> None:
+    """Kills the mm scale of ``distance_mm`` in ``_move``."""
+    pulley.at("s04")
+    _shift(pulley.sim, "part_01", np.array([0.0, 1.5 * POSITION_TOL, 0.0]))
+    assert _fields(pulley, "s04") == {"distance_mm": pytest.approx(1.5, abs=0.01)}
+
+
+def test_a_part_that_moved_during_its_release_reports_how_far(pulley: Run) -> None:
+    """Kills the mm scale of ``moved_mm`` in ``_released``; and ``if shift <= REST_GAP + POSITION_TOL``
+    forced True (a released part may settle REST_GAP, not slide 5 mm)."""
+    pulley.at("s06")
+    _shift(pulley.sim, "part_01", np.array([5e-3, 0.0, 0.0]))
+    assert _fields(pulley, "s06") == {"moved_mm": pytest.approx(5.0, abs=0.01)}
+
+
+def test_a_robot_off_home_reports_the_joint_error_in_rad(pulley: Run) -> None:
+    """Kills the rounding (4 places) of ``joint_rad`` in ``_home``."""
+    pulley.at("s32")
+    q = list(pulley.sim.cell.state.joints["robot_left"])
+    q[5] += 1.5e-3
+    joints = pulley.sim.cell.state.joints | {"robot_left": tuple(q)}
+    pulley.sim.cell.apply(pulley.sim.cell.state.model_copy(update={"joints": joints}))
+    assert _fields(pulley, "s32") == {"joint_rad": pytest.approx(0.0015, abs=1e-6)}
+
+
+def test_another_part_that_moved_reports_how_far(pulley: Run) -> None:
+    """Kills the mm scale of ``moved_mm`` in ``_nothing_else_moved``."""
+    pulley.at("s11")
+    _shift(pulley.sim, "part_01", np.array([1.5 * POSITION_TOL, 0.0, 0.0]))
+    assert _fields(pulley, "s11") == {"moved_mm": pytest.approx(1.5, abs=0.01)}
