@@ -22,7 +22,7 @@ from roboasm.workcell.layout import load_layout
 
 from .conftest import ROOT
 from .pulley_run import Run, pulley_run
-from .test_postconditions import _insertion_axis, _shift
+from .test_postconditions import _across, _insertion_axis, _shift, _turn
 
 PULLEY = ROOT / "examples" / "pulley_block"
 
@@ -94,6 +94,10 @@ def pulley() -> Run:
     return pulley_run()
 
 
+OFF = 1.234 * POSITION_TOL
+"""A perturbation beyond the position tolerance that no rounding but to 2 places reports as 1.23 mm."""
+
+
 def _fields(pulley: Run, step: str, log: bool = True) -> dict[str, Any]:
     subtask, before = pulley.subtasks[step], pulley.before[step]
     failure = verify_subtask(subtask, before, pulley.sim, pulley.logs[step] if log else [])
@@ -104,8 +108,8 @@ def _fields(pulley: Run, step: str, log: bool = True) -> dict[str, Any]:
 def test_a_base_part_off_its_clamp_pose_reports_the_offset_in_mm(pulley: Run) -> None:
     """Kills the mm scale of ``offset_mm`` (``offset * 1e3`` -> 0 or 1e4) in ``_at_clamp_pose``."""
     pulley.at("s05")
-    _shift(pulley.sim, "part_01", np.array([1.5 * POSITION_TOL, 0.0, 0.0]))
-    assert _fields(pulley, "s05") == {"offset_mm": pytest.approx(1.5, abs=0.01)}
+    _shift(pulley.sim, "part_01", np.array([OFF, 0.0, 0.0]))
+    assert _fields(pulley, "s05") == {"offset_mm": 1.23}
 
 
 @pytest.mark.parametrize(("change", "short_mm"), [("short", 1.5), ("past", -1.5)])
@@ -126,33 +130,83 @@ def test_a_part_off_its_seat_reports_short_lateral_and_angle_as_numbers(
     assert all(round(v, 2) == v for v in fields.values())
 
 
+def test_a_part_off_its_axis_and_tilted_reports_both_to_two_places(pulley: Run) -> None:
+    """Kills the rounding (2 places -> 20) of ``lateral_mm`` and ``angle_deg`` in ``seat_failure``,
+    which the exact zeros above let live."""
+    subtask, _ = pulley.at("s11")
+    axis = _insertion_axis(pulley.sim, subtask)
+    _shift(pulley.sim, "part_02", 1.234e-3 * _across(axis))
+    _turn(pulley.sim, "part_02", _across(axis), 1.234)
+    fields = _fields(pulley, "s11")
+    assert (fields["lateral_mm"], fields["angle_deg"]) == (1.23, 1.23)
+
+
 def test_a_carried_part_off_its_target_reports_the_distance_in_mm(pulley: Run) -> None:
     """Kills the mm scale of ``distance_mm`` in ``_move``."""
     pulley.at("s04")
-    _shift(pulley.sim, "part_01", np.array([0.0, 1.5 * POSITION_TOL, 0.0]))
-    assert _fields(pulley, "s04") == {"distance_mm": pytest.approx(1.5, abs=0.01)}
+    _shift(pulley.sim, "part_01", np.array([0.0, OFF, 0.0]))
+    assert _fields(pulley, "s04") == {"distance_mm": 1.23}
 
 
 def test_a_part_that_moved_during_its_release_reports_how_far(pulley: Run) -> None:
-    """Kills the mm scale of ``moved_mm`` in ``_released``; and ``if shift <= REST_GAP + POSITION_TOL``
-    forced True (a released part may settle REST_GAP, not slide 5 mm)."""
+    """Kills the mm scale and the rounding of ``moved_mm`` in ``_released``; and ``if shift <= REST_GAP
+    + POSITION_TOL`` forced True (a released part may settle REST_GAP, not slide 5 mm)."""
     pulley.at("s06")
-    _shift(pulley.sim, "part_01", np.array([5e-3, 0.0, 0.0]))
-    assert _fields(pulley, "s06") == {"moved_mm": pytest.approx(5.0, abs=0.01)}
+    _shift(pulley.sim, "part_01", np.array([5.234e-3, 0.0, 0.0]))
+    assert _fields(pulley, "s06") == {"moved_mm": 5.23}
 
 
 def test_a_robot_off_home_reports_the_joint_error_in_rad(pulley: Run) -> None:
     """Kills the rounding (4 places) of ``joint_rad`` in ``_home``."""
     pulley.at("s32")
     q = list(pulley.sim.cell.state.joints["robot_left"])
-    q[5] += 1.5e-3
+    q[5] += 1.5e-3 + 1e-6
     joints = pulley.sim.cell.state.joints | {"robot_left": tuple(q)}
     pulley.sim.cell.apply(pulley.sim.cell.state.model_copy(update={"joints": joints}))
-    assert _fields(pulley, "s32") == {"joint_rad": pytest.approx(0.0015, abs=1e-6)}
+    assert _fields(pulley, "s32") == {"joint_rad": 0.0015}
 
 
 def test_another_part_that_moved_reports_how_far(pulley: Run) -> None:
     """Kills the mm scale of ``moved_mm`` in ``_nothing_else_moved``."""
     pulley.at("s11")
-    _shift(pulley.sim, "part_01", np.array([1.5 * POSITION_TOL, 0.0, 0.0]))
-    assert _fields(pulley, "s11") == {"moved_mm": pytest.approx(1.5, abs=0.01)}
+    _shift(pulley.sim, "part_01", np.array([OFF, 0.0, 0.0]))
+    assert _fields(pulley, "s11") == {"moved_mm": 1.23}
+
+
+# --- postconditions: checks that another check usually hides ------------------------------------
+def test_an_insert_judged_after_its_part_was_let_go_fails_on_the_end_state(pulley: Run) -> None:
+    """Kills ``return None`` first in ``_still_held``: the shaft is seated but no longer held (the
+    state after the Release s12), and the Insert's own log let go of nothing."""
+    pulley.at("s12")
+    failure = verify_subtask(pulley.subtasks["s11"], pulley.before["s11"], pulley.sim, pulley.logs["s11"])
+    assert failure is not None and failure.kind == "InsertNotDone"
+    assert "robot_left no longer holds Shaft (part_02) at the end of this Insert" in failure.message
+
+
+def test_a_nut_seated_by_insert_is_not_fastened(pulley: Run) -> None:
+    """Kills ``and`` -> ``or`` in ``_seated_by``: the nut at its seat, but the log says insert() seated it."""
+    pulley.at("s30")
+    log = [_entry(0, "insert", robot="robot_left", seated="part_06", by="insert")]
+    failure = verify_subtask(pulley.subtasks["s30"], pulley.before["s30"], pulley.sim, log)
+    assert failure is not None and failure.kind == "FastenNotDone"
+    assert "Nut (part_06) is at its seat but was not run down its thread by fasten()" in failure.message
+
+
+def test_a_tool_change_that_names_no_tool_fails_even_with_no_tool_mounted(pulley: Run) -> None:
+    """Kills the ``_required(subtask, "robot", "tool")`` guard of ``_tool`` forced off: with no tool
+    named and none mounted, ``mounted == subtask.tool`` would hold."""
+    pulley.sim.restore(pulley.before["s01"])
+    subtask = pulley.subtasks["s01"].model_copy(update={"tool": None})
+    failure = verify_subtask(subtask, pulley.before["s01"], pulley.sim, [])
+    assert failure is not None and failure.kind == "ChangeToolNotDone"
+    assert failure.message == "s01: the subtask names no tool"
+
+
+def test_a_home_that_names_no_robot_fails(pulley: Run) -> None:
+    """Kills the ``_required(subtask, "robot")`` guard of ``_home`` forced off (it would look up the
+    home joints of no robot)."""
+    pulley.at("s32")
+    subtask = pulley.subtasks["s32"].model_copy(update={"robot": None})
+    failure = verify_subtask(subtask, pulley.before["s32"], pulley.sim, [])
+    assert failure is not None and failure.kind == "HomeNotDone"
+    assert failure.message == "s32: the subtask names no robot"
