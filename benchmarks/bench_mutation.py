@@ -61,7 +61,7 @@ TARGETS: dict[str, tuple[str, tuple[str, ...]]] = {
     "happened": ("src/roboasm/verify/happened.py", _VERIFY_TESTS),
     "postconditions": ("src/roboasm/verify/postconditions.py", _VERIFY_TESTS),
     # verify_plan is called by tests/test_plan.py (and, end to end, tests/test_examples.py: too slow here).
-    "plan": ("src/roboasm/verify/plan.py", ("tests/test_plan.py",)),
+    "plan": ("src/roboasm/verify/plan.py", ("tests/test_plan.py", "tests/test_mutants_verify.py")),
     "checks": ("src/roboasm/runner/checks.py", ("tests/test_runner_static.py",)),
     "host": ("src/roboasm/runner/host.py", ("tests/test_runner_isolation.py",)),
     "child": ("src/roboasm/runner/child.py", ("tests/test_runner_isolation.py",)),
@@ -194,8 +194,13 @@ def _apply(source: str, index: int, kind: str, arg: str) -> tuple[str, str, str,
         assert isinstance(node, ast.Constant)
         value = {"1": 1, "0": 0, "x10": node.value * 10}[arg]
         new = ast.Constant(type(node.value)(value))
+        context = parents[node]  # shown with the expression around it, to tell which constant
+        while isinstance(context, ast.UnaryOp | ast.keyword | ast.arg) and context in parents:
+            context = parents[context]
+        if isinstance(context, ast.expr):
+            before = ast.unparse(context)
         _replace(parents, node, new)
-        shown = new
+        shown = context if isinstance(context, ast.expr) else new
     elif kind == "return_none":
         assert isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)
         doc = ast.get_docstring(node, clean=False) is not None

@@ -17,11 +17,13 @@ import pytest
 from roboasm.api.types import LogEntry
 from roboasm.types import Behavior, Subtask
 from roboasm.verify.happened import what_happened
+from roboasm.verify.plan import verify_plan
 from roboasm.verify.postconditions import POSITION_TOL, verify_subtask
 from roboasm.workcell.layout import load_layout
 
 from .conftest import ROOT
 from .pulley_run import Run, pulley_run
+from .test_plan import _sound_plan
 from .test_postconditions import _across, _insertion_axis, _shift, _turn
 
 PULLEY = ROOT / "examples" / "pulley_block"
@@ -210,3 +212,22 @@ def test_a_home_that_names_no_robot_fails(pulley: Run) -> None:
     failure = verify_subtask(subtask, pulley.before["s32"], pulley.sim, [])
     assert failure is not None and failure.kind == "HomeNotDone"
     assert failure.message == "s32: the subtask names no robot"
+
+
+# --- plan verification --------------------------------------------------------------------------
+def test_a_duplicate_step_id_is_reported_with_its_step(layout) -> None:  # type: ignore[no-untyped-def]
+    """Kills ``if step.id in seen`` forced False in ``_ids``, and ``if step is not None`` forced False
+    in ``_problem`` (a plan problem names its step first)."""
+    plan = _sound_plan(layout)
+    plan[1] = plan[1].model_copy(update={"id": plan[0].id})
+    problems = verify_plan(plan, layout.assembly, layout.config)
+    assert [f.message for f in problems] == [f"s01 ({plan[1].behavior.value}): duplicate step id s01"]
+
+
+def test_a_pick_with_no_tool_is_told_to_add_a_change_tool(layout) -> None:  # type: ignore[no-untyped-def]
+    """Kills ``if tool is None`` forced False in ``_tools`` (it would look up the gripper None)."""
+    plan = _sound_plan(layout)
+    k = next(i for i, s in enumerate(plan) if s.behavior == Behavior.PICK)
+    plan[k] = plan[k].model_copy(update={"robot": None, "tool": None})
+    messages = [f.message for f in verify_plan(plan, layout.assembly, layout.config)]
+    assert f"{plan[k].id} (Pick): None has no tool to pick {plan[k].part} with (add a ChangeTool)" in messages
