@@ -263,11 +263,16 @@ def _on_signal(signum: int, _frame: object) -> None:
 
 
 def run_module(
-    key: str, max_minutes: float | None, sample: int | None = None, lines: set[int] | None = None
+    key: str,
+    max_minutes: float | None,
+    sample: int | None = None,
+    lines: set[int] | None = None,
+    only_tests: tuple[str, ...] | None = None,
 ) -> tuple[list[Outcome], int]:
     """Outcomes of the mutants of one target (all, those on ``lines``, or ``sample`` of them evenly
     spread over the file), and how many were left out (sampled out, or not run for lack of time)."""
     rel, tests = TARGETS[key]
+    tests = only_tests or tests
     path = ROOT / rel
     original = path.read_bytes()
     stat = path.stat()
@@ -357,6 +362,7 @@ def main(argv: list[str] | None = None) -> None:
         "--sample", type=int, help="run only N mutants per module, evenly spread over the file"
     )
     parser.add_argument("--lines", help="only the mutants on these source lines: 46,52")
+    parser.add_argument("--tests", nargs="+", help="run these test files instead of the module's own")
     args = parser.parse_args(argv)
     lines = {int(n) for n in args.lines.split(",")} if args.lines else None
     by_path = {rel: key for key, (rel, _) in TARGETS.items()}
@@ -376,7 +382,7 @@ def main(argv: list[str] | None = None) -> None:
     signal.signal(signal.SIGHUP, _on_signal)
     summaries = []
     for key in keys:
-        outcomes, not_run = run_module(key, args.max_minutes, args.sample, lines)
+        outcomes, not_run = run_module(key, args.max_minutes, args.sample, lines, tuple(args.tests or ()))
         summaries.append(report(key, outcomes, not_run))
         print("\n" + summaries[-1], flush=True)
     print("\n== summary\n" + "\n".join(summaries))
