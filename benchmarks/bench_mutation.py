@@ -15,8 +15,9 @@ The mutator is written here on Python's ``ast`` rather than taken from PyPI, and
   10-70 s of tests on a 2-core machine: hours per module. It also switches mutants on in the
   pytest process only, so code that runs in the sandboxed child (``runner/child.py``, started with
   ``python -I`` from the installed tree) is never mutated there.
-* cosmic-ray (TOML config, a session sqlite file) runs a whole test command per mutant over an
-  even larger operator set (every comparison replaced by every other), with the same cost.
+* cosmic-ray (TOML config, a session sqlite file) was not tried: by its documentation it runs a
+  whole test command per mutant over a still larger operator set (every comparison replaced by
+  every other), so the same cost.
 
 So this file applies a small, chosen set of operators, the ones that break a rule rather than a
 wording: comparisons swapped (``<``/``<=``, ``>``/``>=``, ``==``/``!=``, ``is``/``is not``,
