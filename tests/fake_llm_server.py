@@ -51,6 +51,8 @@ class FakeLLM:
         self._stopped = threading.Event()
         self._flight = threading.Condition()
         self.in_flight = 0
+        self.peak = 0
+        """The most requests that were in flight at once so far."""
         self._server = ThreadingHTTPServer(("127.0.0.1", 0), _handler(self))
         self.root = f"http://127.0.0.1:{self._server.server_address[1]}"
         self.url = f"{self.root}/v1"
@@ -60,15 +62,19 @@ class FakeLLM:
         return self.script.pop(0) if self.script else "no more scripted replies"
 
     def gather(self, count: int, timeout: float) -> bool:
-        """Hold the calling request until ``count`` requests are in flight at once; False on timeout."""
+        """Hold the calling request until ``count`` requests have been in flight at once; False on timeout.
+
+        Judged on the peak, not the count now: the last of them may be answered and gone before a
+        held one wakes up to look."""
         with self._flight:
-            return self._flight.wait_for(lambda: self.in_flight >= count, timeout)
+            return self._flight.wait_for(lambda: self.peak >= count, timeout)
 
     def _arrive(self, entry: dict[str, Any]) -> None:
         with self._flight:
             entry["arrived"] = time.monotonic()
             self.log.append(entry)
             self.in_flight += 1
+            self.peak = max(self.peak, self.in_flight)
             self._flight.notify_all()
 
     def _leave(self, entry: dict[str, Any]) -> None:
