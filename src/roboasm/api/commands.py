@@ -140,7 +140,8 @@ class Robot(Protocol):
 
         ``host`` must be the part's host in the assembly (``PartInfo.host``); another raises
         HostError naming the right one. Starts from the part's actual pose; fails with
-        InsertionError if it is misaligned beyond the lead-in tolerance. ``distance`` defaults to
+        InsertionError if it is misaligned beyond the lead-in tolerance (1.0 mm off the axis or
+        2.0 degrees tilted; nothing moves). ``distance`` defaults to
         the remaining way to the mate pose. A threaded part (nut, screw) goes no further than where
         its thread starts, 20 mm before its seat: ``fasten()`` runs it down from there.
         """

@@ -31,7 +31,9 @@ class PartInfo(_Frozen):
     size: tuple[float, float, float] = Field(description="Bounding-box extents (m) in the part frame.")
     host: PartId | None = Field(default=None, description="Part it goes onto or into.")
     insert_axis: tuple[float, float, float] | None = Field(
-        default=None, description="Insertion direction in the assembly frame."
+        default=None,
+        description="Unit insertion direction in the assembly frame, which is fixed to the base part: "
+        'in the world, workcell.frame(f"mate:{base}").rotate(insert_axis).',
     )
 
 
