@@ -143,8 +143,7 @@ def _seated_by(subtask: Subtask, sim: Simulation, log: Log, commands: tuple[str,
 
 
 def _still_held(subtask: Subtask, sim: Simulation) -> Failure | None:
-    tool = sim.mounted(subtask.robot) if subtask.robot else None
-    held = None if tool is None else sim.handler.holding(tool) or sim.cell.state.gripping.get(tool)
+    held = _in_hand(sim, subtask.robot)
     if held == subtask.part:
         return None
     return _fail(
@@ -152,6 +151,12 @@ def _still_held(subtask: Subtask, sim: Simulation) -> Failure | None:
         f"{subtask.robot} no longer holds {_name(sim, subtask.part)} at the end of this "
         f"{subtask.behavior.value}; keep holding it, the Release subtask lets go",
     )
+
+
+def _in_hand(sim: Simulation, robot: str | None) -> str | None:
+    """The part the robot's fingers are closed on: carried, or mated to its host and still gripped."""
+    tool = sim.mounted(robot) if robot else None
+    return None if tool is None else sim.handler.holding(tool) or sim.cell.state.gripping.get(tool)
 
 
 def _held_by(sim: Simulation, robot: str | None) -> str | None:
@@ -219,8 +224,7 @@ def _clamp(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Fa
 
 def _released(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:
     """The robot holds nothing, and the part stayed where it was let go (it may settle REST_GAP)."""
-    tool = sim.mounted(subtask.robot) if subtask.robot else None
-    held = None if tool is None else sim.handler.holding(tool) or sim.cell.state.gripping.get(tool)
+    held = _in_hand(sim, subtask.robot)
     if held is not None:
         return _fail(subtask, f"{subtask.robot} still holds {_name(sim, held)}")
     if subtask.part is None:
