@@ -63,7 +63,7 @@ def test_the_reference_for_prompts_is_generated_from_the_api() -> None:
 
 def test_the_reference_states_the_thread_start_the_workcell_uses() -> None:
     from roboasm.api.commands import Robot
-    from roboasm.workcell.handling import THREAD_START
+    from roboasm.constants import THREAD_START
 
     said = f"{THREAD_START * 1e3:.0f} mm"
     assert said in (Robot.insert.__doc__ or "") and said in (Robot.fasten.__doc__ or "")
@@ -71,7 +71,7 @@ def test_the_reference_states_the_thread_start_the_workcell_uses() -> None:
 
 def test_the_reference_states_the_lead_in_tolerance_the_workcell_uses() -> None:
     from roboasm.api.commands import Robot
-    from roboasm.workcell.handling import LEAD_IN_ANGLE_DEG, LEAD_IN_MM
+    from roboasm.constants import LEAD_IN_ANGLE_DEG, LEAD_IN_MM
 
     said = f"{LEAD_IN_MM:.1f} mm off the axis or {LEAD_IN_ANGLE_DEG:.1f} degrees tilted"
     assert said in " ".join((Robot.insert.__doc__ or "").split())

@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from roboasm.constants import APPROACH
 from roboasm.types import Behavior, Pose, Subtask
 from roboasm.verify.postconditions import verify_subtask
-from roboasm.workcell.sim import APPROACH, Simulation
+from roboasm.workcell.sim import Simulation
 
 from .programs import truck_reference as ref
 

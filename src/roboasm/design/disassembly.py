@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from roboasm.boxes import extent
 from roboasm.design.geometry import CylinderFit, boxes_overlap, common_volume, place, shape_bbox
 
 __all__ = ["Removal", "derive_removals"]
@@ -178,13 +179,8 @@ def _travel(
     a: tuple[NDArray[np.float64], ...], b: tuple[NDArray[np.float64], ...], d: NDArray[np.float64]
 ) -> tuple[float, float]:
     """Range of travel along ``d`` over which box ``a`` can meet box ``b`` (empty if end <= start)."""
-    pa, pb = _corners(a) @ d, _corners(b) @ d
-    return max(0.0, float(pb.min() - pa.max())), float(pb.max() - pa.min())
-
-
-def _corners(box: tuple[NDArray[np.float64], ...]) -> NDArray[np.float64]:
-    lo, hi = box
-    return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    (a_lo, a_hi), (b_lo, b_hi) = extent(a[0], a[1], d), extent(b[0], b[1], d)
+    return max(0.0, b_lo - a_hi), b_hi - a_lo
 
 
 def derive_removals(

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from roboasm.boxes import moved
 from roboasm.design.folder import (
     DescriptionEntry,
     DesignConfig,
@@ -196,17 +197,9 @@ class _Builder(RelationsMixin):
 
             return shape_props(place(p.shape, _mm(to_asm @ p.placement)))
         g = p.geometry
-        corners = np.array(
-            [
-                [x, y, z, 1.0]
-                for x in (g.bbox_min[0], g.bbox_max[0])
-                for y in (g.bbox_min[1], g.bbox_max[1])
-                for z in (g.bbox_min[2], g.bbox_max[2])
-            ]
-        )
-        moved = (to_asm @ corners.T).T[:, :3]
+        lo, hi = moved(g.bbox_min, g.bbox_max, to_asm)
         com = (to_asm @ np.append(g.center_of_mass, 1.0))[:3]
-        return RawGeometry(g.volume, com, moved.min(axis=0), moved.max(axis=0))
+        return RawGeometry(g.volume, com, lo, hi)
 
     def _part(self, k: int, p: RawPart, pr: RawGeometry, to_asm: NDArray[np.float64]) -> Part:
         entry = self._entry(p)

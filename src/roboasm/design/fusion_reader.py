@@ -14,7 +14,6 @@ parser ``tools/assembly_graph/assembly_graph.py``). Every key is treated as opti
 
 from __future__ import annotations
 
-import itertools
 import json
 import re
 from pathlib import Path
@@ -23,6 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from roboasm.boxes import moved
 from roboasm.design.fusion_relations import read_contacts, read_holes, read_joints
 from roboasm.design.raw import RawAssembly, RawGeometry, RawNode, RawPart
 from roboasm.errors import CadError, valid_names
@@ -371,9 +371,7 @@ def _merge(first: _Props, second: _Props) -> _Props:
 
 def _box_to_root(placement: _Vec, lo: _Vec, hi: _Vec) -> _Box:
     """Root-frame axis-aligned box around the eight transformed corners of a body-frame box."""
-    corners = np.array([[*corner, 1.0] for corner in itertools.product(*zip(lo, hi, strict=True))])
-    points = (placement @ corners.T).T[:, :3]
-    return points.min(axis=0), points.max(axis=0)
+    return moved(lo, hi, placement)
 
 
 def _segment(value: Any) -> str | None:

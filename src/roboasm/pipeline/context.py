@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from roboasm.boxes import moved
 from roboasm.design.model import THREADED_CLASSES, Part
 from roboasm.facts import CellFacts, FrameFact, PartFact, RobotFact, ToolFact
 from roboasm.types import Pose, Vec3
@@ -128,9 +129,7 @@ def _local_box(part: Part) -> tuple[Vec3, Vec3]:
     """The part's box in its own frame (it is stored in the assembly frame), as the workcell takes it."""
     lo, hi = part.bbox.min, part.bbox.max
     inverse = part.pose.inverse().matrix()
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    local = (inverse[:3, :3] @ corners.T).T + inverse[:3, 3]
-    a, b = local.min(axis=0), local.max(axis=0)
+    a, b = moved(lo, hi, inverse)
     return (float(a[0]), float(a[1]), float(a[2])), (float(b[0]), float(b[1]), float(b[2]))
 
 

@@ -15,12 +15,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from roboasm.constants import NEAR
 from roboasm.facts import CellFacts, PartFact, ToolFact
 
-__all__ = ["NEAR", "Step", "decompose", "numbered"]
+__all__ = ["Step", "decompose", "numbered"]
 
-NEAR = 0.25
-"""Robots this much farther (m, in the table plane) from a tool's rack slot than the closest still count."""
 _SIDEWAYS = 0.7
 """An insertion axis whose horizontal part is at least this long goes in sideways."""
 

@@ -13,16 +13,13 @@ from functools import cache
 from typing import Any
 
 from roboasm.api.errors import CollisionError, DetectionError
+from roboasm.constants import END_MARGIN, SLENDER
 from roboasm.facts import CellFacts
 from roboasm.failures import Failure
 from roboasm.templating import strict_environment
 
 __all__ = ["script_for"]
 
-SLENDER = 4.0
-"""A part at least this many times longer than thick is held near its trailing end."""
-END_MARGIN = 0.008
-"""How far from its trailing end a slender part is held (m)."""
 COLLISION = CollisionError.__name__
 DETECTION = DetectionError.__name__
 MACHINES = frozenset(("robot-robot", "robot-tool", "tool-robot", "tool-tool"))

@@ -18,10 +18,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from roboasm.api.types import LogEntry
+from roboasm.constants import REST_GAP
 from roboasm.failures import Failure
 from roboasm.types import Behavior, Subtask
 from roboasm.verify.happened import what_happened
-from roboasm.workcell.handling import REST_GAP
 from roboasm.workcell.sim import Simulation
 from roboasm.workcell.state import CellState
 

@@ -27,9 +27,9 @@ import numpy as np
 import tomli_w
 from numpy.typing import NDArray
 
+from roboasm.constants import SLENDER
 from roboasm.design.model import THREADED_CLASSES, Assembly
 from roboasm.errors import ConfigError
-from roboasm.planner.scripts import SLENDER
 from roboasm.types import Pose
 from roboasm.workcell.config import GraspConfig, GripperConfig, PoseSpec, ViseConfig, WorkcellConfig
 from roboasm.workcell.grasps import Grasp, Mate, Rest, Shape, plan_grasp, pose_spec, shapes, standoff
@@ -300,7 +300,7 @@ def _mates(assembly: Assembly, geo: dict[str, Shape], vise: ViseConfig) -> dict[
         out[pid] = Mate(
             host=step.host if step is not None else None,
             direction=direction,
-            travel=standoff(shape, host, direction),
+            travel=standoff((shape.lo, shape.hi), None if host is None else (host.lo, host.hi), direction),
             obstacles=done + _vise_boxes(vise, offset, jaws),
             slender=host is not None and float(size.max()) >= SLENDER * float(size.min()),
         )

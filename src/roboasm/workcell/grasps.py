@@ -18,17 +18,16 @@ taken into account.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
+from roboasm.boxes import Box, corners, extent
+from roboasm.constants import APPROACH, APPROACH_CLEARANCE, END_MARGIN
 from roboasm.design.model import Assembly, Part
-from roboasm.planner.scripts import END_MARGIN
 from roboasm.workcell.config import GripperConfig, PoseSpec
-from roboasm.workcell.sim import APPROACH, APPROACH_CLEARANCE
 
 __all__ = [
     "FINGER",
@@ -37,7 +36,6 @@ __all__ = [
     "Rect",
     "Rest",
     "Shape",
-    "box_corners",
     "finger_size",
     "plan_grasp",
     "pose_spec",
@@ -62,11 +60,6 @@ _ZONE = 0.003
 """Extra room (m) around the finger and body zones of a grasp in the tray."""
 Rect = NDArray[np.float64]
 """``[x0, y0, x1, y1]``: an axis-aligned rectangle in the tray plane."""
-
-
-def box_corners(lo: Sequence[float] | Mat, hi: Sequence[float] | Mat) -> Mat:
-    """The eight corners of the box ``lo``..``hi``."""
-    return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
 
 
 @dataclass(frozen=True)
@@ -110,8 +103,8 @@ def _shape(assembly: Assembly, part: Part, folder: Path | None, cache: dict[str,
         if part.mesh not in cache:
             cache[part.mesh] = _vertices(folder / part.mesh)
         mesh = cache[part.mesh]
-    points = box_corners(lo, hi) if mesh is None else mesh @ rotation.T + origin
-    moved = (box_corners(lo, hi) - origin) @ rotation
+    points = corners(lo, hi) if mesh is None else mesh @ rotation.T + origin
+    moved = (corners(lo, hi) - origin) @ rotation
     return Shape(
         part=part,
         points=points,
@@ -193,12 +186,13 @@ class Mate:
     slender: bool
 
 
-def standoff(shape: Shape, host: Shape | None, direction: Mat) -> float:
-    """How far the approach frame stands off the mate (as ``Simulation._standoff``)."""
+def standoff(part: Box, host: Box | None, direction: Mat) -> float:
+    """How far the approach frame stands off the mate along ``direction``: the part's leading face
+    clear of the host's near face by ``APPROACH_CLEARANCE``, at least ``APPROACH``; boxes and
+    direction in one frame."""
     if host is None:
         return APPROACH
-    lead = float((box_corners(shape.lo, shape.hi) @ direction).max())
-    start = float((box_corners(host.lo, host.hi) @ direction).min())
+    lead, start = extent(*part, direction)[1], extent(*host, direction)[0]
     return max(APPROACH, lead - start + APPROACH_CLEARANCE)
 
 
@@ -222,7 +216,7 @@ class Grasp:
 def plan_grasp(shape: Shape, rest: Rest, gripper: GripperConfig, mate: Mate) -> Grasp | str:
     """The grasp of ``shape`` lying as ``rest`` by ``gripper``, or why there is none."""
     tilted = rest.tilt @ shape.rotation  # part frame -> tray frame (before the yaw)
-    local = box_corners(*shape.local) @ tilted.T
+    local = corners(*shape.local) @ tilted.T
     across = [0, 1] if np.ptp(local[:, 0]) <= np.ptp(local[:, 1]) else [1, 0]
     why: list[str] = []
     for k in across:
@@ -245,7 +239,7 @@ def _grasp_across(shape: Shape, tilted: Mat, k: int, gripper: GripperConfig, mat
     g = _axes(tilted, k)
     if float((shape.rotation @ g[:, 2])[2]) > 0.1:
         return "its TCP would point up at its mate"
-    box = box_corners(*shape.local) @ g
+    box = corners(*shape.local) @ g
     lo, hi = box.min(axis=0), box.max(axis=0)
     width = float(hi[0] - lo[0])
     holds = gripper.holds
@@ -254,7 +248,7 @@ def _grasp_across(shape: Shape, tilted: Mat, k: int, gripper: GripperConfig, mat
             f"too {'narrow' if width < holds.min_width else 'wide'}: {width * 1e3:.1f} mm across the fingers "
             f"of {gripper.name}, which grips {holds.min_width * 1e3:.0f} to {holds.max_width * 1e3:.0f} mm"
         )
-    tight = shape.to_part(box_corners(shape.lo, shape.hi)) @ g
+    tight = shape.to_part(corners(shape.lo, shape.hi)) @ g
     top, bottom = float(tight[:, 2].min()), float(tight[:, 2].max())
     centre = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.0])
     shift = _planner_shift(shape, g, mate) @ g
@@ -329,9 +323,9 @@ def _obstacle_boxes(shape: Shape, g: Mat, mate: Mate) -> list[tuple[str, Mat, Ma
     """Obstacles in grasp coordinates (part frame turned to the TCP axes): at the mate and swept."""
     out = []
     for name, lo, hi in mate.obstacles:
-        corners = box_corners(lo, hi)
-        still = shape.to_part(corners) @ g
-        swept = np.vstack([still, shape.to_part(corners + mate.travel * mate.direction) @ g])
+        box = corners(lo, hi)
+        still = shape.to_part(box) @ g
+        swept = np.vstack([still, shape.to_part(box + mate.travel * mate.direction) @ g])
         out.append((name, still.min(axis=0), still.max(axis=0), False))
         out.append((name, swept.min(axis=0), swept.max(axis=0), True))
     return out

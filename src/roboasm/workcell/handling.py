@@ -27,6 +27,8 @@ from roboasm.api.errors import (
     NameNotFoundError,
     ToolError,
 )
+from roboasm.boxes import moved
+from roboasm.constants import LEAD_IN_ANGLE_DEG, LEAD_IN_MM, REST_GAP, THREAD_START
 from roboasm.design.model import THREADED_CLASSES
 from roboasm.types import Pose
 from roboasm.workcell.state import Attachment
@@ -34,15 +36,8 @@ from roboasm.workcell.state import Attachment
 if TYPE_CHECKING:
     from roboasm.workcell.sim import Simulation
 
-__all__ = ["LEAD_IN_ANGLE_DEG", "LEAD_IN_MM", "REST_GAP", "Handler", "Mate"]
+__all__ = ["Handler", "Mate"]
 
-REST_GAP = 0.003
-"""A released part this close (m) above a surface rests on it; farther, it falls."""
-LEAD_IN_MM = 1.0
-LEAD_IN_ANGLE_DEG = 2.0
-THREAD_START = 0.02
-"""A nut within this distance (m) of its seat, on its bolt's axis, has a started thread; pushed
-with insert(), it goes no further than this."""
 _SLACK = 1e-6
 """Rounding slack (m) in comparisons of distances along an axis."""
 
@@ -362,7 +357,4 @@ def _box_in(
     box: tuple[NDArray[np.float64], NDArray[np.float64]], m: Mat
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Axis-aligned bounds of ``box`` after the transform ``m``."""
-    lo, hi = box
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    moved = (m[:3, :3] @ corners.T).T + m[:3, 3]
-    return moved.min(axis=0), moved.max(axis=0)
+    return moved(*box, m)

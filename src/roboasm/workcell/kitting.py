@@ -23,8 +23,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from roboasm.boxes import corners
+from roboasm.constants import NEAR
 from roboasm.workcell.config import PoseSpec, TrayConfig, WorkcellConfig
-from roboasm.workcell.grasps import Grasp, Rect, Rest, Shape, box_corners, pose_spec, tray_zones
+from roboasm.workcell.grasps import Grasp, Rect, Rest, Shape, pose_spec, tray_zones
 
 __all__ = ["GRID", "REACH", "Item", "kit_layout", "pack", "rests"]
 
@@ -280,7 +282,7 @@ _ROBOT_LINE = 0.08
 
 def _footprint(shape: Shape, tilt: Mat) -> tuple[Mat, Mat]:
     """The tilted part's box in the tray (assembly-frame origin): low and high corners."""
-    pts = box_corners(shape.lo, shape.hi) @ tilt.T
+    pts = corners(shape.lo, shape.hi) @ tilt.T
     return pts.min(axis=0), pts.max(axis=0)
 
 
@@ -315,8 +317,6 @@ def _side(cell: WorkcellConfig, grasps: list[Grasp]) -> float:
     As the built-in planner chooses: the robot nearest the gripper's rack slot, unless another
     is within ``NEAR`` of it too (then either may come, and the part goes in the middle).
     """
-    from roboasm.planner.decompose import NEAR
-
     if not grasps or grasps[0].gripper not in cell.rack.slots or cell.tray is None:
         return 0.0
     slot = cell.rack.pose.pose().compose(cell.rack.slots[grasps[0].gripper].pose()).position
@@ -418,7 +418,7 @@ def _kept_feet(geo: dict[str, Shape], kept: dict[str, PoseSpec], shift: Mat) -> 
     for pid, spec in kept.items():
         s = geo[pid]
         m = spec.pose().matrix()
-        pts = s.to_part(box_corners(s.lo, s.hi)) @ m[:3, :3].T + m[:3, 3] - shift
+        pts = s.to_part(corners(s.lo, s.hi)) @ m[:3, :3].T + m[:3, 3] - shift
         out.append((np.array([*pts.min(axis=0)[:2], *pts.max(axis=0)[:2]]), float(np.ptp(pts[:, 2]))))
     return out
 

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from roboasm.boxes import corners, moved
 from roboasm.design.folder import DesignFolder
 from roboasm.design.model import Assembly, load_assembly
 from roboasm.design.sequence import PartIndex
@@ -150,9 +151,7 @@ def _bin_rests(config: WorkcellConfig, assembly: Assembly, where: str) -> dict[s
 def _local_bounds(part: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     inv = part.pose.inverse().matrix()
     lo, hi = part.bbox.min, part.bbox.max
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    local = (inv[:3, :3] @ corners.T).T + inv[:3, 3]
-    return local.min(axis=0), local.max(axis=0)
+    return moved(lo, hi, inv)
 
 
 def _flattest(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -167,11 +166,11 @@ def _drop(part: Any, state: _Bin) -> Pose:
     """A random free place and yaw for ``part`` on the bin floor (400 tries)."""
     lo, hi = _local_bounds(part)
     rest = _flattest(lo, hi)
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    points = corners(lo, hi)
     for _ in range(400):
         yaw = Pose.from_axis_angle((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), state.rng.uniform(-math.pi, math.pi))
         m = yaw.matrix() @ rest
-        pts = (m[:3, :3] @ corners.T).T
+        pts = (m[:3, :3] @ points.T).T
         box_lo, box_hi = pts.min(axis=0)[:2], pts.max(axis=0)[:2]
         x = state.rng.uniform(-state.half[0] - box_lo[0], state.half[0] - box_hi[0])
         y = state.rng.uniform(-state.half[1] - box_lo[1], state.half[1] - box_hi[1])

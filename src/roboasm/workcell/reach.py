@@ -27,7 +27,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from roboasm.api.errors import CollisionError
-from roboasm.planner.scripts import END_MARGIN, SLENDER  # held as the built-in planner holds them
+from roboasm.boxes import moved
+from roboasm.constants import END_MARGIN, SLENDER  # held as the built-in planner holds them
 from roboasm.types import Pose, Vec3
 from roboasm.workcell import kinematics
 from roboasm.workcell.layout import Layout
@@ -641,6 +642,4 @@ def _within(name: str, prefix: str) -> bool:
 
 def _box_in(lo: Mat, hi: Mat, m: Mat) -> tuple[Mat, Mat]:
     """Axis-aligned bounds of the box ``lo``..``hi`` after the transform ``m``."""
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    moved = (m[:3, :3] @ corners.T).T + m[:3, 3]
-    return moved.min(axis=0), moved.max(axis=0)
+    return moved(lo, hi, m)

@@ -17,9 +17,12 @@ from numpy.typing import NDArray
 
 from roboasm.api.errors import DetectionError, NameNotFoundError, ToolError, WorkcellError
 from roboasm.api.types import LogEntry
+from roboasm.boxes import Box
+from roboasm.design.model import BoundingBox
 from roboasm.types import Pose
 from roboasm.workcell import motion
 from roboasm.workcell.cell import Cell
+from roboasm.workcell.grasps import standoff
 from roboasm.workcell.handling import Handler
 from roboasm.workcell.layout import Layout
 from roboasm.workcell.state import CellState, ToolPlace
@@ -28,12 +31,9 @@ from roboasm.workcell.vision import Vision
 __all__ = ["Simulation"]
 
 Mat = NDArray[np.float64]
-_APPROACH = 0.08
-"""Distance (m) tools are slid out of and into their rack slots."""
-APPROACH = 0.02
-"""The least distance the ``approach:<part>`` frame stands off the part's mate pose (m)."""
-APPROACH_CLEARANCE = 0.02
-"""Gap (m) between a part at its approach frame and its host's extent along the insertion axis."""
+_RACK_SLIDE = 0.08
+"""Distance (m) tools are slid out of and into their rack slots: twice the depth of a rack shelf (40 mm),
+so the tool is clear of its shelf before it moves sideways."""
 
 
 class Simulation:
@@ -141,12 +141,9 @@ class Simulation:
     def _standoff(self, part: str, direction: NDArray[np.float64]) -> float:
         """Back-off that takes the part clear of its host along ``direction`` (assembly frame)."""
         step = self.handler.step.get(part)
-        if step is None or step.host is None:
-            return APPROACH
         a = self.layout.assembly
-        lead = _span(a.part(part).bbox.min, a.part(part).bbox.max, direction)[1]
-        host_start = _span(a.part(step.host).bbox.min, a.part(step.host).bbox.max, direction)[0]
-        return max(APPROACH, lead - host_start + APPROACH_CLEARANCE)
+        host = None if step is None or step.host is None else _box(a.part(step.host).bbox)
+        return standoff(_box(a.part(part).bbox), host, direction)
 
     def flange_to_tcp(self, robot: str) -> Mat:
         """Flange -> TCP of the mounted tool (identity without a tool)."""
@@ -256,7 +253,7 @@ class Simulation:
 
     def _front(self, slot: Mat) -> Mat:
         front = slot.copy()
-        front[:3, 3] += np.array([0.0, -_APPROACH, 0.0])
+        front[:3, 3] += np.array([0.0, -_RACK_SLIDE, 0.0])
         return front
 
     def _known_tool(self, tool: str) -> None:
@@ -264,8 +261,6 @@ class Simulation:
             raise NameNotFoundError("tool", tool, list(self.cell.state.tools))
 
 
-def _span(lo: Sequence[float], hi: Sequence[float], axis: NDArray[np.float64]) -> tuple[float, float]:
-    """The extent of the box ``lo``..``hi`` along ``axis``."""
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    along = corners @ axis
-    return float(along.min()), float(along.max())
+def _box(bbox: BoundingBox) -> Box:
+    """A part's assembly-frame box as two arrays."""
+    return np.asarray(bbox.min, dtype=float), np.asarray(bbox.max, dtype=float)
