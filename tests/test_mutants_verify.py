@@ -227,7 +227,11 @@ def test_a_duplicate_step_id_is_reported_with_its_step(layout) -> None:  # type:
 def test_a_pick_with_no_tool_is_told_to_add_a_change_tool(layout) -> None:  # type: ignore[no-untyped-def]
     """Kills ``if tool is None`` forced False in ``_tools`` (it would look up the gripper None)."""
     plan = _sound_plan(layout)
-    k = next(i for i, s in enumerate(plan) if s.behavior == Behavior.PICK)
-    plan[k] = plan[k].model_copy(update={"robot": None, "tool": None})
+    bare = [r.name for r in layout.config.robots if r.name not in layout.config.mounted]
+    k = next(i for i, s in enumerate(plan) if s.behavior == Behavior.PICK and s.robot in bare)
+    robot = plan[k].robot
+    plan[k] = plan[k].model_copy(update={"tool": None})
+    plan = [s for i, s in enumerate(plan) if i >= k or s.behavior != Behavior.CHANGE_TOOL or s.robot != robot]
     messages = [f.message for f in verify_plan(plan, layout.assembly, layout.config)]
-    assert f"{plan[k].id} (Pick): None has no tool to pick {plan[k].part} with (add a ChangeTool)" in messages
+    pick = next(s for s in plan if s.behavior == Behavior.PICK and s.robot == robot)
+    assert f"{pick.id} (Pick): {robot} has no tool to pick {pick.part} with (add a ChangeTool)" in messages

@@ -15,6 +15,7 @@ from roboasm.agents.aliases import Aliases
 from roboasm.agents.cycle import attempt_cycle
 from roboasm.agents.plans import parse_plan, plan_json
 from roboasm.agents.prompts import render
+from roboasm.behaviors import BEHAVIORS
 from roboasm.facts import CellFacts
 from roboasm.llm.base import Message, Provider, Reply, Usage
 from roboasm.types import Subtask
@@ -49,7 +50,9 @@ def tda_history(facts: CellFacts, demonstration: tuple[str, Sequence[Subtask]]) 
     return History(
         system=[Message(role="system", content=system)],
         context=[
-            Message(role="user", content=render("tda_context.j2", facts=facts)),
+            Message(
+                role="user", content=render("tda_context.j2", facts=facts, behaviors=list(BEHAVIORS.values()))
+            ),
             Message(
                 role="user", content=render("tda_examples.j2", task=task, plan_json=plan_json(list(plan)))
             ),

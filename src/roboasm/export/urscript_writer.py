@@ -97,7 +97,7 @@ class Writer:
     def _arm(self, robot: RobotConfig, state: CellState) -> Arm:
         inv = np.asarray(np.linalg.inv(robot.base.pose().matrix()), dtype=np.float64)
         tool = next((t for t, p in state.tools.items() if p.robot == robot.name), None)
-        part = next((p for p, a in state.parts.items() if tool and a.parent == f"tcp:{tool}"), None)
+        part = next((p for p, a in state.parts.items() if tool and a.held_by(tool)), None)
         q = np.asarray(state.joints.get(robot.name, robot.home), dtype=float)
         frames = base_frames(inv, self.world_frames)
         arm = Arm(robot.name, inv, _tz(robot.tool_changer_length), q, tool, part, frames, self.tool_tcps)

@@ -13,53 +13,44 @@ comes from the facts the prompt carries.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
+from roboasm.behaviors import Planned, behavior
 from roboasm.constants import NEAR
 from roboasm.facts import CellFacts, PartFact, ToolFact
+from roboasm.types import Behavior, Subtask
 
-__all__ = ["Step", "decompose", "numbered"]
+__all__ = ["choose_tool", "decompose", "numbered"]
 
 _SIDEWAYS = 0.7
 """An insertion axis whose horizontal part is at least this long goes in sideways."""
 
 
-@dataclass(frozen=True)
-class Step:
-    """One planned subtask, before it becomes JSON."""
-
-    behavior: str
-    description: str
-    robot: str | None = None
-    part: str | None = None
-    host: str | None = None
-    tool: str | None = None
-    target: str | None = None
-
-
-def decompose(facts: CellFacts) -> list[Step]:
-    """The plan for assembling every part in ``facts`` in sequence order."""
+def decompose(facts: CellFacts) -> list[Subtask]:
+    """The plan for assembling every part in ``facts`` in sequence order, numbered s01, s02, ..."""
     tools = [choose_tool(facts, p) for p in facts.parts]
     mounted = {r.name: r.mounted for r in facts.robots}
-    steps: list[Step] = []
+    steps: list[Subtask] = []
     for k, (part, tool) in enumerate(zip(facts.parts, tools, strict=True)):
         later = [t.name for t in tools[k + 1 :]]
         robot = _choose_robot(facts, mounted, tool, later, _on_the_approach_side(facts, part))
         steps += _hand_over(facts, mounted, tool, robot, later)
         if mounted[robot] != tool.name:
-            steps.append(Step("ChangeTool", f"{robot} mounts {tool.title}", robot=robot, tool=tool.name))
+            steps.append(_plan(Behavior.CHANGE_TOOL, Planned(robot, tool=tool)))
             mounted[robot] = tool.name
         steps += _part_steps(facts, part, robot, tool)
-    steps += [Step("Home", f"{r.name} returns to its home pose", robot=r.name) for r in facts.robots]
-    return steps
+    steps += [_plan(Behavior.HOME, Planned(r.name)) for r in facts.robots]
+    return [s.model_copy(update={"id": f"s{k:02d}"}) for k, s in enumerate(steps, start=1)]
 
 
-def numbered(steps: list[Step]) -> list[dict[str, str]]:
-    """The steps as the agents' JSON objects, with ids s01, s02, ... (fields that do not apply left out)."""
-    return [
-        {"id": f"s{k:02d}"} | {f: v for f, v in vars(step).items() if v is not None}
-        for k, step in enumerate(steps, start=1)
-    ]
+def numbered(steps: list[Subtask]) -> list[dict[str, str]]:
+    """The steps as the agents' JSON objects (fields that do not apply left out)."""
+    return [step.model_dump(mode="json", exclude_none=True) for step in steps]
+
+
+def _plan(label: Behavior, step: Planned) -> Subtask:
+    rule = behavior(label).plan
+    assert rule is not None, f"the built-in planner has no rule for {label.value}"
+    return rule(step)
 
 
 def choose_tool(facts: CellFacts, part: PartFact) -> ToolFact:
@@ -104,7 +95,7 @@ def _on_the_approach_side(facts: CellFacts, part: PartFact) -> list[str]:
 
 def _hand_over(
     facts: CellFacts, mounted: dict[str, str | None], tool: ToolFact, robot: str, later: list[str]
-) -> list[Step]:
+) -> list[Subtask]:
     """If another robot has ``tool`` mounted, it first changes to a free tool on its side of the rack:
     the one it needs soonest, else the nearest."""
     holder = next((r for r, name in mounted.items() if name == tool.name and r != robot), None)
@@ -119,14 +110,7 @@ def _hand_over(
 
     spare = min((t for t in facts.tools if t.name not in mounted.values()), key=rank)
     mounted[holder] = spare.name
-    return [
-        Step(
-            "ChangeTool",
-            f"{holder} mounts {spare.title}, freeing {tool.title}",
-            robot=holder,
-            tool=spare.name,
-        )
-    ]
+    return [_plan(Behavior.CHANGE_TOOL, Planned(holder, tool=spare, freeing=tool))]
 
 
 def _near_the_rack_slot(facts: CellFacts, tool: ToolFact) -> list[str]:
@@ -142,31 +126,13 @@ def _near_the_rack_slot(facts: CellFacts, tool: ToolFact) -> list[str]:
     return [r.name for r in facts.robots if reach(r.base_position) <= closest + NEAR]
 
 
-def _part_steps(facts: CellFacts, part: PartFact, robot: str, tool: ToolFact) -> list[Step]:
-    what = f"{part.description} ({part.id})"
-    steps = [
-        Step(
-            "Pick",
-            f"{robot} picks {what} from its slot",
-            robot,
-            part.id,
-            tool=tool.name,
-            target=f"slot:{part.id}",
-        ),
-        Step(
-            "Move",
-            f"{robot} brings {what} to its approach pose",
-            robot,
-            part.id,
-            target=f"approach:{part.id}",
-        ),
-    ]
-    if part.host is None:
-        steps.append(Step("Place", f"{robot} places {what} in the vise", robot, part.id, target="vise"))
-    else:
-        verb = "Fasten" if part.threaded else "Insert"
-        steps.append(Step(verb, f"{robot} {verb.lower()}s {what} on {part.host}", robot, part.id, part.host))
-    steps.append(Step("Release", f"{robot} releases {what} and backs away", robot, part.id))
+def _part_steps(facts: CellFacts, part: PartFact, robot: str, tool: ToolFact) -> list[Subtask]:
+    """Pick, Move to the approach, Place (the base part) / Insert / Fasten (threaded), Release; then
+    Clamp after the base part."""
+    put = Behavior.PLACE if part.host is None else Behavior.FASTEN if part.threaded else Behavior.INSERT
+    step = Planned(robot, part, tool)
+    labels = [Behavior.PICK, Behavior.MOVE, put, Behavior.RELEASE]
+    steps = [_plan(label, step) for label in labels]
     if part.id == facts.base_part:
-        steps.append(Step("Clamp", f"the vise clamps {what}", part=part.id))
+        steps.append(_plan(Behavior.CLAMP, Planned(part=part)))
     return steps

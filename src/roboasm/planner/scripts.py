@@ -13,10 +13,12 @@ from functools import cache
 from typing import Any
 
 from roboasm.api.errors import CollisionError, DetectionError
+from roboasm.behaviors import behavior
 from roboasm.constants import END_MARGIN, SLENDER
 from roboasm.facts import CellFacts
 from roboasm.failures import Failure
 from roboasm.templating import strict_environment
+from roboasm.types import Behavior
 
 __all__ = ["script_for"]
 
@@ -46,8 +48,8 @@ def script_for(facts: CellFacts, subtask: dict[str, Any], failures: list[Failure
     values = {f: subtask.get(f) for f in ("robot", "part", "host", "tool", "target")}
     values |= _options(facts, subtask, failures)
     values["title"] = subtask.get("description") or subtask["behavior"]
-    name = f"{str(subtask['behavior']).lower()}.py.j2"
-    return str(_environment().get_template(name).render(**values))
+    template = behavior(Behavior(subtask["behavior"])).template
+    return str(_environment().get_template(template).render(**values))
 
 
 def _options(facts: CellFacts, subtask: dict[str, Any], failures: list[Failure]) -> dict[str, Any]:

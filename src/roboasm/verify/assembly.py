@@ -7,7 +7,7 @@ degree), and the base part is clamped in the fixture.
 from __future__ import annotations
 
 from roboasm.types import Behavior, Subtask
-from roboasm.verify.postconditions import seat_failure
+from roboasm.verify.common import seat_failure
 from roboasm.workcell.sim import Simulation
 
 __all__ = ["assembly_problems"]

@@ -14,11 +14,15 @@ part came to rest) show it. Each rule fails with its own kind:
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from roboasm.api.types import LogEntry
+from roboasm.behaviors import behavior
 from roboasm.failures import Failure
-from roboasm.types import Behavior, Subtask
-from roboasm.workcell.sim import Simulation
+from roboasm.types import Subtask
+
+if TYPE_CHECKING:
+    from roboasm.workcell.sim import Simulation
 
 __all__ = ["HANDLING", "what_happened"]
 
@@ -72,7 +76,7 @@ def _touch(subtask: Subtask, sim: Simulation, entry: LogEntry, effect: str, part
             entry,
             part,
         )
-    if effect == "grasped" and subtask.behavior is not Behavior.PICK:
+    if effect == "grasped" and not behavior(subtask.behavior).grasps:
         return _failure(
             subtask,
             "UnexpectedGrasp",
@@ -95,7 +99,7 @@ def _let_go(subtask: Subtask, sim: Simulation, entry: LogEntry, part: str) -> Fa
             entry,
             part,
         )
-    if subtask.behavior is not Behavior.RELEASE:
+    if not behavior(subtask.behavior).lets_go:
         return _failure(
             subtask,
             "LetGoEarly",

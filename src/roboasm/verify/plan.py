@@ -1,16 +1,18 @@
 """Plan verification: is a decomposition (a list of :class:`Subtask`) possible for this design and cell?
 
-Checked: ids unique; robots, tools, parts and hosts exist (unknown names listed with the valid
-ones); every part assembled exactly once (one Place/Insert with a host, the base part placed or
-clamped); nothing goes onto or into a part before that part is in place (hosts from the assembly
-sequence); each Pick followed, before that robot's next Pick, by a Place, Insert or Fasten of the same
-part; the gripper a Pick uses (named, or mounted by an earlier ChangeTool) can hold the part.
+Checked: ids unique; each step names the fields its behavior needs; robots, tools, parts and hosts
+exist (unknown names listed with the valid ones); every part assembled exactly once (one
+Place/Insert with a host, the base part placed or clamped); nothing goes onto or into a part before
+that part is in place (hosts from the assembly sequence); each Pick followed, before that robot's
+next Pick, by a Place, Insert or Fasten of the same part; the gripper a Pick uses (named, or mounted
+by an earlier ChangeTool) can hold the part.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
+from roboasm.behaviors import behavior, putting
 from roboasm.design.model import Assembly
 from roboasm.errors import valid_names
 from roboasm.failures import Failure
@@ -19,8 +21,10 @@ from roboasm.workcell.config import WorkcellConfig
 
 __all__ = ["verify_plan"]
 
-_ASSEMBLE = (Behavior.PLACE, Behavior.INSERT)
-_PUT = (Behavior.PLACE, Behavior.INSERT, Behavior.FASTEN)
+_PUT = putting()
+"""Behaviors that put a part where it belongs (Place, Insert, Fasten)."""
+_ASSEMBLE = putting(again=False)
+"""Of those, the ones that assemble it (a Fasten may continue its Insert)."""
 
 
 def _problem(step: Subtask | None, message: str) -> Failure:
@@ -30,7 +34,7 @@ def _problem(step: Subtask | None, message: str) -> Failure:
 
 def verify_plan(plan: Sequence[Subtask], assembly: Assembly, config: WorkcellConfig) -> list[Failure]:
     """Every problem of ``plan``, each naming its step; an empty list means it is sound."""
-    problems = _ids(plan) + _names(plan, assembly, config)
+    problems = _ids(plan) + _fields(plan) + _names(plan, assembly, config)
     if problems:
         return problems
     return (
@@ -48,6 +52,20 @@ def _ids(plan: Sequence[Subtask]) -> list[Failure]:
         if step.id in seen:
             out.append(_problem(step, f"duplicate step id {step.id}"))
         seen.add(step.id)
+    return out
+
+
+def _fields(plan: Sequence[Subtask]) -> list[Failure]:
+    """Each step names the fields its behavior needs (see the primitives' list)."""
+    out = []
+    for step in plan:
+        needs = behavior(step.behavior).needs
+        missing = [f'"{f}"' for f in needs if getattr(step, f) is None]
+        if missing:
+            wanted = ", ".join(f'"{f}"' for f in needs)
+            out.append(
+                _problem(step, f"names no {', '.join(missing)} ({step.behavior.value} needs {wanted})")
+            )
     return out
 
 

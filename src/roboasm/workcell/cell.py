@@ -99,13 +99,25 @@ class Cell:
         """World pose of a tool's centre point."""
         return self.tool_frame(tool) @ self._index.tcp[tool]
 
+    def changer(self, robot: str) -> Mat:
+        """Flange -> tool mount frame of ``robot``'s tool changer."""
+        return self._index.changer[robot]
+
+    def tool_tcp(self, tool: str) -> Mat:
+        """Mount frame -> centre point of ``tool``."""
+        return self._index.tcp[tool]
+
+    def design_contacts(self, part: str) -> frozenset[str]:
+        """The parts ``part`` touches in the design (its mate pose's neighbours, piece overlaps too)."""
+        return frozenset(self._index.design_contacts.get(part, set()))
+
     def part_pose(self, part: str) -> Mat:
         """World pose of a part, following its attachment chain."""
         att = self.state.parts[part]
-        return self._parent_frame(att.parent) @ att.pose.matrix()
+        return self._parent_frame(att) @ att.pose.matrix()
 
-    def _parent_frame(self, parent: str) -> Mat:
-        kind, _, ref = parent.partition(":")
+    def _parent_frame(self, att: Attachment) -> Mat:
+        kind, ref = att.kind, att.ref or ""
         if kind == "tcp":
             return self.tcp(ref)
         if kind == "part":
@@ -160,7 +172,7 @@ class Cell:
 
     def _category(self, name: str) -> str:
         if name.startswith("part/"):
-            return "held part" if self.state.parts[name[5:]].parent.startswith("tcp:") else "part"
+            return "held part" if self.state.parts[name[5:]].kind == "tcp" else "part"
         if name.startswith("tool/"):
             return "tool"
         if name == "table":
@@ -201,7 +213,7 @@ class Cell:
 
     def _part_pairs(self, part: str, att: Attachment) -> set[frozenset[str]]:
         me = f"part/{part}"
-        kind, _, ref = att.parent.partition(":")
+        kind, ref = att.kind, att.ref
         if kind == "tcp":
             return {frozenset((me, f"tool/{ref}"))}
         if kind == "vise":
@@ -297,15 +309,13 @@ class Cell:
 
     def _carried_by(self, robot: str) -> list[str]:
         tools = {t for t, p in self.state.tools.items() if p.robot == robot}
-        carried = [
-            p for p, a in self.state.parts.items() if a.parent.startswith("tcp:") and a.parent[4:] in tools
-        ]
+        carried = [p for p, a in self.state.parts.items() if a.kind == "tcp" and a.ref in tools]
         changed = True
         while changed:
             more = [
                 p
                 for p, a in self.state.parts.items()
-                if a.parent[5:] in carried and a.parent.startswith("part:") and p not in carried
+                if a.kind == "part" and a.ref in carried and p not in carried
             ]
             carried += more
             changed = bool(more)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -67,7 +67,7 @@ class Handler:
     # --- grasp and release ------------------------------------------------------------------
     def holding(self, tool: str) -> str | None:
         """The part the fingers of ``tool`` are closed on and carry (not a mated one)."""
-        return next((p for p, a in self.sim.cell.state.parts.items() if a.parent == f"tcp:{tool}"), None)
+        return next((p for p, a in self.sim.cell.state.parts.items() if a.held_by(tool)), None)
 
     def open_or_close(self, robot: str, opening: float | None) -> None:
         """Set the fingers of an empty tool (``None``: fully open)."""
@@ -93,9 +93,7 @@ class Handler:
         width = self._width_between_fingers(tool, part, rel)
         state = self.sim.cell.state
         parts = dict(state.parts)
-        parts[part] = Attachment(
-            parent=f"tcp:{tool}", pose=Pose.from_matrix(rel, frame=f"tcp:{tool}"), reason="held"
-        )
+        parts[part] = Attachment.held(tool, rel)
         fingers = dict(state.fingers) | {tool: width}
         self.sim.cell.apply(state.model_copy(update={"parts": parts, "fingers": fingers}))
         self.sim.note(grasped=part)
@@ -162,10 +160,8 @@ class Handler:
         pose = self.sim.cell.part_pose(part)
         fall = self._fall(part, pose)
         pose[2, 3] -= fall
-        reason = "placed" if fall <= REST_GAP else "dropped"
-        parts = dict(state.parts) | {
-            part: Attachment(parent="world", pose=Pose.from_matrix(pose), reason=reason)
-        }
+        reason: Literal["placed", "dropped"] = "placed" if fall <= REST_GAP else "dropped"
+        parts = dict(state.parts) | {part: Attachment.resting(pose, reason)}
         dropped = state.dropped + ([part] if reason == "dropped" else [])
         self.sim.cell.apply(state.model_copy(update={"parts": parts, "fingers": fingers, "dropped": dropped}))
         self.sim.note(released=part, rest=reason, fell_mm=f"{fall * 1e3:.1f}")
@@ -241,10 +237,7 @@ class Handler:
         tcp = self.sim.cell.tcp(tool).copy()
         tcp[:3, 3] += travel * m.axis
         extra = {frozenset((f"part/{part}", f"part/{host}"))}
-        extra |= {
-            frozenset((f"part/{part}", f"part/{n}"))
-            for n in self.sim.cell._index.design_contacts.get(part, set())
-        }
+        extra |= {frozenset((f"part/{part}", f"part/{n}")) for n in self.sim.cell.design_contacts(part)}
         self.sim.move_linear(robot, Pose.from_matrix(tcp), path, extra=extra)
         if travel >= m.remaining - _SLACK:
             self._seat(tool, part, host, m.target)
@@ -275,11 +268,7 @@ class Handler:
         """The lead-in takes up the remaining small error: the part sits at its mate pose."""
         state = self.sim.cell.state
         rel = np.linalg.inv(self.sim.cell.part_pose(host)) @ target
-        parts = dict(state.parts) | {
-            part: Attachment(
-                parent=f"part:{host}", pose=Pose.from_matrix(rel, frame=f"part:{host}"), reason="mated"
-            )
-        }
+        parts = dict(state.parts) | {part: Attachment.mated(host, rel)}
         gripping = dict(state.gripping) | {tool: part}
         self.sim.cell.apply(state.model_copy(update={"parts": parts, "gripping": gripping}))
 
@@ -293,17 +282,15 @@ class Handler:
         pose = cell.part_pose(base)
         off_mm = float(np.linalg.norm(pose[:3, 3] - want[:3, 3])) * 1e3
         angle = math.degrees(_angle(pose[:3, :3], want[:3, :3]))
-        if att.parent != "world" or off_mm > 2.0 or angle > 2.0:
+        if att.kind != "world" or off_mm > 2.0 or angle > 2.0:
             where = (
-                "held or mated" if att.parent != "world" else f"{off_mm:.1f} mm and {angle:.1f} degrees away"
+                "held or mated" if att.kind != "world" else f"{off_mm:.1f} mm and {angle:.1f} degrees away"
             )
             raise GraspError(
                 f"the base part {base} does not rest at the vise's clamp pose ({where}); place it there first"
             )
         rel = np.linalg.inv(self.sim.layout.vise_top.matrix()) @ want
-        parts = dict(cell.state.parts) | {
-            base: Attachment(parent="vise", pose=Pose.from_matrix(rel, frame="vise"), reason="clamped")
-        }
+        parts = dict(cell.state.parts) | {base: Attachment.clamped(rel)}
         lo, hi = _box_in(self.local_box[base], rel)
         vise = self.sim.layout.config.vise
         opening = vise.jaw_opening if vise.clamp == "chuck" else min(vise.jaw_opening, float(hi[0] - lo[0]))
@@ -317,9 +304,7 @@ class Handler:
         cell = self.sim.cell
         parts = dict(cell.state.parts)
         if (part := cell.state.vise_clamped) is not None:
-            parts[part] = Attachment(
-                parent="world", pose=Pose.from_matrix(cell.part_pose(part)), reason="placed"
-            )
+            parts[part] = Attachment.resting(cell.part_pose(part))
         cell.apply(
             cell.state.model_copy(
                 update={

@@ -284,7 +284,7 @@ class _Checker:
     def _mate_contacts(self, part: str) -> frozenset[frozenset[str]]:
         """Contacts a part at its mate pose may make: its design neighbours, the vise for the base."""
         me = f"part/{part}"
-        neighbours = self.sim.cell._index.design_contacts.get(part, set())  # incl. piece overlaps
+        neighbours = self.sim.cell.design_contacts(part)
         pairs = {frozenset((me, f"part/{n}")) for n in neighbours}
         if part == self.layout.assembly.base_part:
             pairs.add(frozenset((me, "vise")))
@@ -343,9 +343,7 @@ class _Checker:
         assert target.grasp is not None
         rel = np.asarray(np.linalg.inv(target.grasp), dtype=np.float64)
         across = _box_in(lo, hi, rel)
-        held = Attachment(
-            parent=f"tcp:{tool}", pose=Pose.from_matrix(rel, frame=f"tcp:{tool}"), reason="held"
-        )
+        held = Attachment.held(tool, rel)
         width = min(stroke, max(0.0, float(across[1][0] - across[0][0])))
         return {"parts": dict(base.parts) | {part: held}, "fingers": dict(base.fingers) | {tool: width}}
 

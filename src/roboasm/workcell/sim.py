@@ -150,7 +150,7 @@ class Simulation:
         tool = self.mounted(robot)
         if tool is None:
             return np.eye(4)
-        return self.cell._index.changer[robot] @ self.cell._index.tcp[tool]
+        return self.cell.changer(robot) @ self.cell.tool_tcp(tool)
 
     def mounted(self, robot: str) -> str | None:
         """The tool on ``robot``'s flange."""
@@ -232,7 +232,7 @@ class Simulation:
         tool = self.mounted(robot)
         if tool is None:
             raise ToolError(f"{robot} has no tool to return")
-        if any(a.parent == f"tcp:{tool}" for a in self.cell.state.parts.values()):
+        if any(a.held_by(tool) for a in self.cell.state.parts.values()):
             raise ToolError(f"{tool} still holds a part; release it first")
         slot = self.layout.tool_slots[tool].matrix()
         self._to_slot(robot, slot, path)
@@ -248,7 +248,7 @@ class Simulation:
 
     def _slot_tcp(self, robot: str, mount_at: Mat) -> Pose:
         """Where the TCP is when the flange's mount frame is at ``mount_at``."""
-        flange = mount_at @ np.linalg.inv(self.cell._index.changer[robot])
+        flange = mount_at @ np.linalg.inv(self.cell.changer(robot))
         return Pose.from_matrix(flange @ self.flange_to_tcp(robot))
 
     def _front(self, slot: Mat) -> Mat:

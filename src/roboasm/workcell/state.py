@@ -8,25 +8,37 @@ body's pose, so a restore is exact and a rolled-back command leaves no trace.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
-from typing import Literal
+from typing import Literal, cast
 
-from pydantic import BaseModel, ConfigDict, Field
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from roboasm.types import Pose
 
-__all__ = ["Attachment", "CellState", "Detected", "ToolPlace"]
+__all__ = ["Attachment", "CellState", "Detected", "ParentKind", "ToolPlace"]
+
+Mat = NDArray[np.float64]
 
 
 class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
+ParentKind = Literal["world", "tcp", "vise", "part"]
+"""What a part can hang off: the world, a tool's TCP (held), the vise (clamped), its host (mated)."""
+_PARENT = re.compile(r"^(world|vise)$|^(tcp|part):[A-Za-z0-9_.\-]+$")
+
+
 class Attachment(_Model):
     """A part's parent and its pose relative to that parent's frame.
 
-    ``parent`` is ``world``, ``tcp:<tool>``, ``vise`` or ``part:<id>``. ``reason`` says why it is
-    there (``start``, ``held``, ``placed``, ``mated``, ``clamped``, ``dropped``).
+    ``parent`` is ``world``, ``tcp:<tool>``, ``vise`` or ``part:<id>`` (the stored form); read it
+    through :attr:`kind` and :attr:`ref`, and make one with :meth:`held`, :meth:`mated`,
+    :meth:`clamped` or :meth:`resting`. ``reason`` says why it is there (``start``, ``held``,
+    ``placed``, ``mated``, ``clamped``, ``dropped``).
     """
 
     model_config = ConfigDict(frozen=True, extra="forbid")
@@ -34,6 +46,47 @@ class Attachment(_Model):
     parent: str
     pose: Pose
     reason: Literal["start", "held", "placed", "mated", "clamped", "dropped"] = "start"
+
+    @field_validator("parent")
+    @classmethod
+    def _known_parent(cls, value: str) -> str:
+        if not _PARENT.match(value):
+            raise ValueError(f"parent {value!r} is not one of world, vise, tcp:<tool>, part:<id>")
+        return value
+
+    @property
+    def kind(self) -> ParentKind:
+        """What the part hangs off."""
+        return cast(ParentKind, self.parent.partition(":")[0])  # the validator allows no other
+
+    @property
+    def ref(self) -> str | None:
+        """The tool (``tcp``) or host part (``part``) it hangs off; None for the world and the vise."""
+        return self.parent.partition(":")[2] or None
+
+    def held_by(self, tool: str) -> bool:
+        """True if ``tool``'s fingers carry the part."""
+        return self.kind == "tcp" and self.ref == tool
+
+    @classmethod
+    def held(cls, tool: str, rel: Mat) -> Attachment:
+        """Carried by ``tool`` at ``rel`` (the part in the TCP frame)."""
+        return cls(parent=f"tcp:{tool}", pose=Pose.from_matrix(rel, frame=f"tcp:{tool}"), reason="held")
+
+    @classmethod
+    def mated(cls, host: str, rel: Mat) -> Attachment:
+        """Mated to ``host`` at ``rel`` (the part in the host's frame)."""
+        return cls(parent=f"part:{host}", pose=Pose.from_matrix(rel, frame=f"part:{host}"), reason="mated")
+
+    @classmethod
+    def clamped(cls, rel: Mat) -> Attachment:
+        """Clamped in the vise at ``rel`` (the part in the vise's top frame)."""
+        return cls(parent="vise", pose=Pose.from_matrix(rel, frame="vise"), reason="clamped")
+
+    @classmethod
+    def resting(cls, world: Mat, reason: Literal["start", "placed", "dropped"] = "placed") -> Attachment:
+        """Lying free at the world pose ``world``."""
+        return cls(parent="world", pose=Pose.from_matrix(world), reason=reason)
 
 
 class ToolPlace(_Model):
