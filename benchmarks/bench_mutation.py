@@ -61,6 +61,22 @@ _VERIFY_TESTS = (
 TARGETS: dict[str, tuple[str, tuple[str, ...]]] = {
     "happened": ("src/roboasm/verify/happened.py", _VERIFY_TESTS),
     "postconditions": ("src/roboasm/verify/postconditions.py", _VERIFY_TESTS),
+    "common": ("src/roboasm/verify/common.py", _VERIFY_TESTS),
+    **{
+        name: (f"src/roboasm/behaviors/{name}.py", ("tests/test_behaviors.py", *_VERIFY_TESTS))
+        for name in (
+            "pick",
+            "move",
+            "place",
+            "insert",
+            "fasten",
+            "release",
+            "home",
+            "detect",
+            "changetool",
+            "clamp",
+        )
+    },
     # verify_plan is called by tests/test_plan.py (and, end to end, tests/test_examples.py: too slow here).
     "plan": ("src/roboasm/verify/plan.py", ("tests/test_plan.py", "tests/test_mutants_verify.py")),
     "checks": ("src/roboasm/runner/checks.py", ("tests/test_runner_static.py",)),
