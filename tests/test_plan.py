@@ -2,18 +2,19 @@
 
 from __future__ import annotations
 
+from roboasm.design.model import SequenceStep
 from roboasm.types import Behavior, Subtask
 from roboasm.verify.plan import verify_plan
 
 TOOL_FOR = {"bolt": "kingpin_gripper", "baseplate": "baseplate_gripper", "nut": "ratcheting_gripper"}
 
 
-def _sound_plan(layout) -> list[Subtask]:  # type: ignore[no-untyped-def]
-    """From the assembly sequence: change tool, pick, insert/fasten (clamp after the base)."""
+def _sound_plan(layout, sequence: list[SequenceStep] | None = None) -> list[Subtask]:  # type: ignore[no-untyped-def]
+    """From the assembly sequence (or ``sequence``): change tool, pick, insert/fasten, clamp the base."""
     a = layout.assembly
     steps: list[dict] = []  # type: ignore[type-arg]
     mounted = dict(layout.config.mounted)
-    for s in a.sequence:
+    for s in sequence or a.sequence:
         klass = a.part(s.part).part_class
         tool = TOOL_FOR.get(klass, "all_purpose_gripper")
         robot = "robot_right" if tool in ("ratcheting_gripper", "baseplate_gripper") else "robot_left"
@@ -104,3 +105,26 @@ def test_a_part_assembled_twice_and_on_the_wrong_host(layout) -> None:  # type: 
     wrong = plan[k].model_copy(update={"host": plan[k].part})
     plan[k] = wrong
     assert "belongs on" in _problems(layout, plan)
+
+
+def test_a_part_put_in_after_a_part_in_its_insertion_path_is_reported(layout) -> None:  # type: ignore[no-untyped-def]
+    """The baseplate goes down the kingpin before the hanger: with the hanger first (its host, the
+    kingpin, is in place, so the host rule passes), the hanger stands in the baseplate's path."""
+    a = layout.assembly
+    index = {s.part: k for k, s in enumerate(a.sequence)}
+    baseplate = next(s for s in a.sequence if a.part(s.part).part_class == "baseplate")
+    hanger = next(s for s in a.sequence if s.part in baseplate.precedes and s.host == baseplate.host)
+    order = list(a.sequence)
+    order[index[baseplate.part]], order[index[hanger.part]] = hanger, baseplate
+    text = _problems(layout, _sound_plan(layout, order))
+    name = a.part(hanger.part).description or a.part(hanger.part).name
+    assert text == (
+        f"{_put(_sound_plan(layout, order), baseplate.part)} (Insert): {baseplate.part} cannot go in: "
+        f"{name} ({hanger.part}) is already in place, in its insertion path; "
+        f"assemble {baseplate.part} before {hanger.part}"
+    )
+    assert _problems(layout, _sound_plan(layout)) == ""
+
+
+def _put(plan: list[Subtask], part: str) -> str:
+    return next(s.id for s in plan if s.part == part and s.behavior == Behavior.INSERT)

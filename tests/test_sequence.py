@@ -71,6 +71,19 @@ def test_derived_truck_sequence_is_a_valid_disassembly(truck_result) -> None:
 
 
 @pytest.mark.slow
+def test_each_step_names_the_parts_in_its_insertion_path(truck_result) -> None:
+    """``precedes`` is what the independent sweep finds: every part that, once in place, the
+    part would run into on its way in (and so must come after it)."""
+    shapes = _placed_shapes(truck_result)
+    steps = truck_result.assembly.sequence
+    for step in steps[1:]:
+        others = [s.part for s in steps if s.part != step.part]
+        in_path = {q for q in others if _blocked(shapes, step.part, [q], step.direction) == q}
+        assert set(step.precedes) == in_path, step.part
+    assert any(s.precedes for s in steps), "the truck has parts in each other's way"
+
+
+@pytest.mark.slow
 def test_the_independent_check_rejects_a_wrong_order(truck_result) -> None:
     """Putting a bearing in before its wheel must be caught (the wheel cannot pass the bearing)."""
     seq = list(truck_result.assembly.sequence)

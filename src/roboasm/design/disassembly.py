@@ -38,10 +38,12 @@ _MIN_STEP_MM = 0.25
 
 @dataclass(frozen=True)
 class Removal:
-    """Part ``index`` translates free along unit ``direction`` (assembly frame)."""
+    """Part ``index`` translates free along unit ``direction`` (assembly frame), once the parts
+    ``blockers`` (removed before it) are gone: they stand in its way in the whole assembly."""
 
     index: int
     direction: NDArray[np.float64]
+    blockers: tuple[int, ...] = ()
 
 
 @dataclass
@@ -102,10 +104,14 @@ class _Planner:
 
     def free(self, i: int, d: NDArray[np.float64], others: set[int]) -> bool:
         """True if ``i`` translates along ``d`` to infinity without running into ``others``."""
-        candidates = self._in_path(i, d, others)
+        candidates = self.in_path(i, d, others)
         return not any(self.blocked(i, int(j), d) for j in candidates)
 
-    def _in_path(self, i: int, d: NDArray[np.float64], others: set[int]) -> list[int]:
+    def blockers(self, i: int, d: NDArray[np.float64], others: set[int]) -> tuple[int, ...]:
+        """Those of ``others`` that ``i`` runs into when it translates along ``d``."""
+        return tuple(sorted(j for j in self.in_path(i, d, others) if self.blocked(i, j, d)))
+
+    def in_path(self, i: int, d: NDArray[np.float64], others: set[int]) -> list[int]:
         """Parts whose boxes the box of ``i`` sweeps through, nearest first (vectorised)."""
         idx = np.fromiter(others, dtype=int, count=len(others))
         if idx.size == 0:
@@ -192,6 +198,9 @@ def derive_removals(
 ) -> tuple[list[Removal], list[int]]:
     """Removal order (first removed first) and the parts that could not be removed.
 
+    Each removal names its blockers: the parts removed before it that stand in its way, so that in
+    the assembly order it must go in before them.
+
     ``instances`` (product key, 4x4 placement in mm) lets parts with identical relative
     geometry share sweep results.
     """
@@ -202,7 +211,12 @@ def derive_removals(
         removal = _next_removal(planner, remaining)
         if removal is None:
             return order, sorted(remaining - {base})
-        order.append(removal)
+        gone = set(range(len(shapes))) - remaining
+        order.append(
+            Removal(
+                removal.index, removal.direction, planner.blockers(removal.index, removal.direction, gone)
+            )
+        )
         remaining.discard(removal.index)
     return order, []
 

@@ -168,6 +168,11 @@ class SequenceStep(_Model):
     host: PartId | None = Field(default=None, description="None for the base part.")
     relation: Literal["base", "onto", "into", "against"] = "onto"
     direction: Vec3 | None = Field(default=None, description="Unit insertion direction.")
+    precedes: list[PartId] = Field(
+        default_factory=list,
+        description="Parts that, once in place, stand in this part's insertion path (found by the "
+        "disassembly's sweeps): it must be assembled before them.",
+    )
 
 
 class SourceInfo(_Model):

@@ -111,6 +111,7 @@ def steps_from_removals(
                 host=ids[host],
                 relation=relation,
                 direction=direction,
+                precedes=[ids[j] for j in removal.blockers],
             )
         )
         placed.append(i)

@@ -105,8 +105,10 @@ def _assembled_once(plan: Sequence[Subtask], assembly: Assembly) -> list[Failure
 
 
 def _precedence(plan: Sequence[Subtask], assembly: Assembly) -> list[Failure]:
-    """A part goes onto its host only after the host is in place."""
+    """A part goes onto its host only after the host is in place, and before the parts that would
+    stand in its insertion path (the disassembly's blocking relation)."""
     host_of = {s.part: s.host for s in assembly.sequence}
+    precedes = {s.part: s.precedes for s in assembly.sequence}
     in_place = {assembly.base_part} if not any(s.part == assembly.base_part for s in plan) else set()
     out = []
     for step in plan:
@@ -120,8 +122,23 @@ def _precedence(plan: Sequence[Subtask], assembly: Assembly) -> list[Failure]:
                 out.append(_problem(step, f"{step.part} goes onto {host} before {host} is in place"))
             if host_of.get(step.part) not in (None, step.host):
                 out.append(_problem(step, f"{step.part} belongs on {host_of[step.part]}, not {step.host}"))
+            out += _in_the_way(
+                step, step.part, [p for p in precedes.get(step.part, []) if p in in_place], assembly
+            )
             in_place.add(step.part)
     return out
+
+
+def _in_the_way(step: Subtask, part: str, blockers: list[str], assembly: Assembly) -> list[Failure]:
+    if not blockers:
+        return []
+    names = ", ".join(f"{assembly.part(b).description or assembly.part(b).name} ({b})" for b in blockers)
+    verb = "is" if len(blockers) == 1 else "are"
+    message = (
+        f"{part} cannot go in: {names} {verb} already in place, in its insertion path; "
+        f"assemble {part} before {', '.join(blockers)}"
+    )
+    return [_problem(step, message)]
 
 
 def _picks(plan: Sequence[Subtask]) -> list[Failure]:
