@@ -78,6 +78,7 @@ def _same_rotation(q: tuple[float, ...], r: tuple[float, ...]) -> bool:
 def _frame_names(layout: Layout) -> list[str]:
     names = [f"slot:{p}" for p in layout.part_start] + ["vise"]
     names += [f"rack:{t}" for t in layout.tool_slots] + [f"home:{r.name}" for r in layout.config.robots]
+    names += [f"{kind}:{p.id}" for kind in ("mate", "approach") for p in layout.assembly.parts]
     return names
 
 
@@ -96,6 +97,23 @@ def test_every_named_frame_is_given_with_the_simulations_numbers(
     hanger = next(p.id for p in layout.assembly.parts if p.part_class == "hanger")
     position, _ = _frame_line(_context(sga), f"slot:{hanger}")
     assert math.dist(position, sim.frame(f"slot:{hanger}").position) < 1 * MM
+
+
+def test_each_tool_says_how_far_its_tcp_is_from_the_wrist_centre(
+    layout: Layout, sim: Simulation, sga: History, tda: History
+) -> None:
+    """Measured on the simulated arm: the wrist centre is ``d6`` behind the flange along its z."""
+    from roboasm.workcell.kinematics import UR10E
+
+    robot, tool = next(iter(layout.config.mounted.items()))
+    flange = sim.cell.flange(robot)
+    wrist = flange[:3, 3] - UR10E.d6 * flange[:3, 2]
+    measured = float(np.linalg.norm(sim.cell.tcp(tool)[:3, 3] - wrist))
+    for text in (_context(sga), _context(tda)):
+        match = re.search(rf"^- {tool}\b.*; TCP ({_NUMBER}) m from the wrist centre", text, re.MULTILINE)
+        assert match, tool
+        assert abs(float(match.group(1)) - measured) < 1 * MM
+    assert "`reach` from the shoulder" in _context(tda)
 
 
 def test_the_world_frame_and_the_robots_bases_are_stated(
@@ -261,7 +279,7 @@ def test_the_tda_is_told_how_to_choose_a_robot(layout: Layout, tda: History) -> 
     assert 'It must reach the part\'s tray slot, its "approach:<part>" target' in rules
     assert "A robot takes tools from its own side of the rack" in rules
     assert "A robot must not work where the other robot is working" in rules
-    assert 'the other one goes home first: a "Home" subtask for it' in rules
+    assert 'the other one goes home first: plan a "Home" subtask for it' in rules
     text = _context(tda)
     bases = {r.name: r.base.position for r in layout.config.robots}
     for tool, slot in layout.tool_slots.items():

@@ -69,6 +69,11 @@ class ToolFact(_Frozen):
         default=None, description="The robot on whose side of the rack it hangs (nearest base); None: both."
     )
     finger_length: float = Field(default=0.05, description="Fingers reach this far behind the TCP (m).")
+    wrist_to_tcp: float = Field(
+        default=0.0,
+        description="Distance (m) from the arm's wrist centre to this tool's TCP when mounted: what a TCP "
+        "target adds to the wrist's reach.",
+    )
     finger_size: tuple[float, float] = Field(
         default=(0.01, 0.02),
         description="A finger's thickness along the closing direction (TCP x) and width across (TCP y), m.",
@@ -84,6 +89,7 @@ class RobotFact(_Frozen):
     base_position: Vec3 = Field(default=(0.0, 0.0, 0.0), description="Its base in the world (m).")
     base_quaternion: Quaternion = Field(default=(1.0, 0.0, 0.0, 0.0), description="Its base's (w, x, y, z).")
     reach: float = Field(default=0.0, description="Farthest its wrist centre gets from its shoulder (m).")
+    shoulder_height: float = Field(default=0.0, description="Its shoulder above its base (m).")
     camera_noise_position: float | None = Field(
         default=None, description="Std. dev. of its camera's detected position, per axis (m)."
     )

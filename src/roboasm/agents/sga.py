@@ -17,6 +17,7 @@ from roboasm.agents.agent import Agent, History
 from roboasm.agents.aliases import Aliases
 from roboasm.agents.cycle import attempt_cycle
 from roboasm.agents.prompts import render
+from roboasm.agents.situation import situation
 from roboasm.facts import CellFacts
 from roboasm.failures import Failure
 from roboasm.llm.base import Message, Provider, Reply, Usage
@@ -119,7 +120,7 @@ class ScriptGenerationAgent:
         *,
         aliases: Aliases | None = None,
     ) -> None:
-        self.behavior = behavior
+        self.behavior, self.facts = behavior, facts
         self.agent = Agent(provider, sga_history(facts, behavior, reference, examples), aliases)
 
     @property
@@ -127,14 +128,16 @@ class ScriptGenerationAgent:
         """The history so far (system, context, runtime)."""
         return self.agent.history
 
-    def start(self, subtask: Subtask, note: str = "") -> Reply:
-        """Ask for the first script for ``subtask`` (``note``: extra words, e.g. after a rollback)."""
+    def start(self, subtask: Subtask, note: str = "", before: Sequence[Subtask] = ()) -> Reply:
+        """Ask for the first script for ``subtask`` (``note``: extra words, e.g. after a rollback;
+        ``before``: the plan's earlier subtasks, which tell where each robot stands)."""
         if subtask.behavior != self.behavior:
             raise ValueError(f"this agent writes {self.behavior.value} scripts, not {subtask.behavior.value}")
         prompt = render(
             "sga_task.j2",
             subtask_json=subtask.model_dump_json(exclude_none=True),
             description=subtask.description,
+            situation=situation(self.facts, before),
         )
         return self.agent.ask(prompt + (f"\n{note}\n" if note else ""))
 
@@ -142,10 +145,16 @@ class ScriptGenerationAgent:
         """Show the error of ``attempt`` and ask for the whole corrected script."""
         return self.agent.ask(render("sga_feedback.j2", attempt=attempt, failure=verdict.failure))
 
-    def generate(self, subtask: Subtask, judge: Judge, max_attempts: int = 5) -> ScriptResult:
-        """Ask for a script for ``subtask`` until ``judge`` passes one, at most ``max_attempts`` times."""
+    def generate(
+        self, subtask: Subtask, judge: Judge, max_attempts: int = 5, before: Sequence[Subtask] = ()
+    ) -> ScriptResult:
+        """Ask for a script for ``subtask`` until ``judge`` passes one, at most ``max_attempts`` times
+        (``before``: the plan's earlier subtasks)."""
         judgements = attempt_cycle(
-            lambda: self.start(subtask), lambda reply, k: judge(reply.text, k), self.revise, max_attempts
+            lambda: self.start(subtask, before=before),
+            lambda reply, k: judge(reply.text, k),
+            self.revise,
+            max_attempts,
         )
         script = judgements[-1].script if judgements[-1].passed else None
         return ScriptResult(subtask, script, judgements, self.history, list(self.agent.usage))

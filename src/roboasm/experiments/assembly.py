@@ -184,6 +184,7 @@ class _Runner:
         self.provider, self.facts, self.sim = provider, facts, sim
         self.aliases, self.max_attempts = aliases, max_attempts
         self.failed = False
+        self.done: list[Subtask] = []
 
     def group(self, subtasks: list[Subtask]) -> tuple[SubtaskOutcome, ...]:
         """The outcomes of one step's subtasks."""
@@ -196,8 +197,9 @@ class _Runner:
         if self.failed:
             return _outcome(subtask, ran=False, passed=False, attempts=0, stage="not run")
         agent = make_sga(self.provider, self.facts, subtask.behavior, self.aliases)
-        result = agent.generate(subtask, script_judge(subtask, self.sim), self.max_attempts)
+        result = agent.generate(subtask, script_judge(subtask, self.sim), self.max_attempts, before=self.done)
         self.failed = not result.passed
+        self.done.append(subtask)
         last = result.judgements[-1]
         return _outcome(
             subtask,

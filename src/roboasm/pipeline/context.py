@@ -52,6 +52,7 @@ def _robot(r: RobotConfig, config: WorkcellConfig) -> RobotFact:
         base_position=_rounded(base.position),
         base_quaternion=_quaternion(base.quaternion),
         reach=round(kinematics.UR10E.wrist_reach, 3),
+        shoulder_height=round(kinematics.UR10E.d1, 3),
         camera_noise_position=camera.noise_position if camera else None,
         camera_noise_angle_deg=camera.noise_angle_deg if camera else None,
         camera_fov_deg=camera.fov_deg if camera else None,
@@ -60,12 +61,16 @@ def _robot(r: RobotConfig, config: WorkcellConfig) -> RobotFact:
 
 def _frames(layout: Layout) -> tuple[FrameFact, ...]:
     """``slot:<part>`` (kitted mode only: bin poses are for the cameras to find), ``vise``,
-    ``rack:<tool>`` and ``home:<robot>``, in the world frame at the start of a run."""
+    ``mate:<part>`` and ``approach:<part>`` (in sequence order), ``rack:<tool>`` and ``home:<robot>``,
+    in the world frame at the start of a run."""
     config = layout.config
     named: list[tuple[str, Pose]] = []
     if config.mode == "kitted":
         named += [(f"slot:{p}", layout.part_start[p]) for p in _in_order(layout) if p in layout.part_start]
     named.append(("vise", layout.vise_top))
+    order = [s.part for s in sorted(layout.assembly.sequence, key=lambda s: s.index)]
+    named += [(f"mate:{p}", layout.part_mate[p]) for p in order if p in layout.part_mate]
+    named += [(f"approach:{p}", layout.approach(p)) for p in order if p in layout.part_mate]
     named += [
         (f"rack:{g.name}", layout.tool_slots[g.name]) for g in config.grippers if g.name in layout.tool_slots
     ]
@@ -161,7 +166,15 @@ def _tool(g: GripperConfig, layout: Layout) -> ToolFact:
         ratcheting=g.ratcheting,
         finger_length=g.finger_length,
         finger_size=g.finger_size,
+        wrist_to_tcp=_wrist_to_tcp(g, layout.config),
     )
+
+
+def _wrist_to_tcp(g: GripperConfig, config: WorkcellConfig) -> float:
+    """Wrist centre -> flange (the UR's d6) -> tool plate (the longest changer) -> TCP."""
+    changer = max((r.tool_changer_length for r in config.robots), default=0.0)
+    tcp = float(np.linalg.norm(g.tcp.pose().position))
+    return round(kinematics.UR10E.d6 + changer + tcp, 3)
 
 
 def _side(where: Vec3, config: WorkcellConfig) -> str | None:

@@ -13,7 +13,7 @@ and says why.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 
@@ -48,6 +48,8 @@ class _Job:
     """One subtask's SGA and its next reply (maybe still being generated)."""
 
     agent: ScriptGenerationAgent
+    before: Sequence[Subtask]
+    """The plan's earlier subtasks (where each robot stands when this one starts)."""
     reply: Future[tuple[Reply, float]] | tuple[Reply, float] | None = None
     reuse: str | None = None
     manual: bool = False
@@ -62,7 +64,7 @@ def _timed(call: Callable[[], Reply]) -> tuple[Reply, float]:
 
 
 def _start(job: _Job, subtask: Subtask) -> tuple[Reply, float]:
-    return _timed(lambda: job.agent.start(subtask, job.note))
+    return _timed(lambda: job.agent.start(subtask, job.note, job.before))
 
 
 class Pipeline:
@@ -82,6 +84,7 @@ class Pipeline:
         self.aliases, self.say = aliases, progress or (lambda line: None)
         self.facts = build_facts(layout)
         self.jobs: dict[int, _Job] = {}
+        self.plan: list[Subtask] = []
         self.pool = ThreadPoolExecutor(options.parallel) if options.parallel > 1 else None
 
     def run(self) -> RunRecord:
@@ -89,6 +92,7 @@ class Pipeline:
         self.store.set("status", "running")
         try:
             plan = self.store.load().plan or self._decompose()
+            self.plan = plan
             self._validate(plan)
             self._finish("verified", "")
         except (StopConditionError, ProviderError) as exc:
@@ -155,7 +159,7 @@ class Pipeline:
     def _job(self, subtask: Subtask, position: int) -> _Job:
         if position not in self.jobs:
             agent = make_sga(self.provider, self.facts, subtask.behavior, self.aliases)
-            self.jobs[position] = _Job(agent)
+            self.jobs[position] = _Job(agent, self.plan[:position])
         return self.jobs[position]
 
     def _prefetch(self, plan: list[Subtask], position: int) -> None:
@@ -171,7 +175,7 @@ class Pipeline:
         if job.reuse is not None:
             return Reply(text=f"```python\n{job.reuse}```\n", model="reused verified script"), 0.0
         if job.reply is None:
-            job.reply = _timed(lambda: job.agent.start(subtask, job.note))
+            job.reply = _start(job, subtask)
         return job.reply.result() if isinstance(job.reply, Future) else job.reply
 
     def _settle(self, subtask: Subtask, position: int, sim: Simulation) -> Failure | None:
@@ -235,7 +239,7 @@ class Pipeline:
         job.reuse = None
         assert verdict.failure is not None
         note = f"A script that worked before now fails:\n{verdict.feedback}\n{verdict.failure.block()}"
-        return _timed(lambda: job.agent.start(subtask, note))
+        return _timed(lambda: job.agent.start(subtask, note, job.before))
 
     def _record(
         self,

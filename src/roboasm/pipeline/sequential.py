@@ -34,9 +34,9 @@ def generate_scripts(
 ) -> list[ScriptResult]:
     """One result per subtask done, in order; the last one failed if the list is short of the plan."""
     results: list[ScriptResult] = []
-    for subtask in plan:
+    for k, subtask in enumerate(plan):
         agent = make_sga(provider, facts, subtask.behavior, aliases)
-        result = agent.generate(subtask, script_judge(subtask, sim, folder), max_attempts)
+        result = agent.generate(subtask, script_judge(subtask, sim, folder), max_attempts, before=plan[:k])
         results.append(result)
         if progress is not None:
             progress(result)

@@ -17,13 +17,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from roboasm.boxes import corners, moved
+from roboasm.boxes import Box, corners, moved
 from roboasm.design.folder import DesignFolder
-from roboasm.design.model import Assembly, load_assembly
+from roboasm.design.model import Assembly, BoundingBox, load_assembly
 from roboasm.design.sequence import PartIndex
 from roboasm.errors import ConfigError, valid_names
 from roboasm.types import Pose
 from roboasm.workcell.config import WorkcellConfig, load_workcell_config
+from roboasm.workcell.grasps import standoff
 
 __all__ = ["Layout", "load_layout", "matching_parts"]
 
@@ -45,15 +46,36 @@ class Layout:
     grasps: dict[tuple[str, str], Pose]
 
     def frame(self, name: str) -> Pose:
-        """A named frame (``slot:<part>``, ``mate:<part>``, ``rack:<tool>``, ``vise``) in the world."""
+        """A named frame (``slot:<part>``, ``mate:<part>``, ``approach:<part>``, ``rack:<tool>``,
+        ``vise``) in the world."""
         kind, _, ref = name.partition(":")
         tables = {"slot": self.part_start, "mate": self.part_mate, "rack": self.tool_slots}
         if name == "vise":
             return self.vise_top
+        if kind == "approach" and ref in self.part_mate:
+            return self.approach(ref)
         if kind in tables and ref in tables[kind]:
             return tables[kind][ref]
         valid = ["vise"] + [f"{k}:{r}" for k, t in tables.items() for r in t]
+        valid += [f"approach:{r}" for r in self.part_mate]
         raise ConfigError(f"unknown frame {name!r}", "workcell", valid_names(valid))
+
+    def approach(self, part: str) -> Pose:
+        """The part's mate frame backed off against its insertion direction until it clears its host
+        (at least ``APPROACH``; straight up for the base part)."""
+        step = next((s for s in self.assembly.sequence if s.part == part), None)
+        direction = np.asarray(step.direction if step and step.direction else (0.0, 0.0, -1.0), dtype=float)
+        host = None if step is None or step.host is None else _box(self.assembly.part(step.host).bbox)
+        back = standoff(_box(self.assembly.part(part).bbox), host, direction)
+        base = self.part_mate[self.assembly.base_part].matrix()
+        out = self.part_mate[part].matrix()
+        out[:3, 3] -= back * (base[:3, :3] @ direction)
+        return Pose.from_matrix(out)
+
+
+def _box(bbox: BoundingBox) -> Box:
+    """A part's assembly-frame box as two arrays."""
+    return np.asarray(bbox.min, dtype=float), np.asarray(bbox.max, dtype=float)
 
 
 def _world(pose: Pose) -> Pose:

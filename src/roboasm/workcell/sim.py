@@ -17,12 +17,9 @@ from numpy.typing import NDArray
 
 from roboasm.api.errors import DetectionError, NameNotFoundError, ToolError, WorkcellError
 from roboasm.api.types import LogEntry
-from roboasm.boxes import Box
-from roboasm.design.model import BoundingBox
 from roboasm.types import Pose
 from roboasm.workcell import motion
 from roboasm.workcell.cell import Cell
-from roboasm.workcell.grasps import standoff
 from roboasm.workcell.handling import Handler
 from roboasm.workcell.layout import Layout
 from roboasm.workcell.state import CellState, ToolPlace
@@ -116,34 +113,11 @@ class Simulation:
                 f"in assorted mode the poses of parts in the bin are unknown; "
                 f"find {ref} with a camera: workcell.camera(name).detect({ref!r})"
             )
-        if kind == "approach":
-            return self._approach(ref)
         if kind in ("home", "tcp") and ref in self.arms:
             q = self.layout.config.robots[[r.name for r in self.layout.config.robots].index(ref)].home
             m = self.cell.flange(ref, q if kind == "home" else None) @ self.flange_to_tcp(ref)
             return Pose.from_matrix(m)
         return self.layout.frame(name)
-
-    def _approach(self, part: str) -> Pose:
-        """The part's mate frame backed off against its insertion direction until it clears its host."""
-        mate = self.layout.frame(f"mate:{part}").matrix()
-        step = self.handler.step.get(part)
-        direction = (
-            np.array([0.0, 0.0, -1.0])
-            if step is None or step.direction is None
-            else np.asarray(step.direction)
-        )
-        base = self.layout.frame(f"mate:{self.layout.assembly.base_part}").matrix()
-        out = mate.copy()
-        out[:3, 3] -= self._standoff(part, direction) * (base[:3, :3] @ direction)
-        return Pose.from_matrix(out)
-
-    def _standoff(self, part: str, direction: NDArray[np.float64]) -> float:
-        """Back-off that takes the part clear of its host along ``direction`` (assembly frame)."""
-        step = self.handler.step.get(part)
-        a = self.layout.assembly
-        host = None if step is None or step.host is None else _box(a.part(step.host).bbox)
-        return standoff(_box(a.part(part).bbox), host, direction)
 
     def flange_to_tcp(self, robot: str) -> Mat:
         """Flange -> TCP of the mounted tool (identity without a tool)."""
@@ -259,8 +233,3 @@ class Simulation:
     def _known_tool(self, tool: str) -> None:
         if tool not in self.cell.state.tools:
             raise NameNotFoundError("tool", tool, list(self.cell.state.tools))
-
-
-def _box(bbox: BoundingBox) -> Box:
-    """A part's assembly-frame box as two arrays."""
-    return np.asarray(bbox.min, dtype=float), np.asarray(bbox.max, dtype=float)
