@@ -81,7 +81,10 @@ TARGETS: dict[str, tuple[str, tuple[str, ...]]] = {
     "plan": ("src/roboasm/verify/plan.py", ("tests/test_plan.py", "tests/test_mutants_verify.py")),
     "checks": ("src/roboasm/runner/checks.py", ("tests/test_runner_static.py",)),
     "host": ("src/roboasm/runner/host.py", ("tests/test_runner_isolation.py",)),
-    "child": ("src/roboasm/runner/child.py", ("tests/test_runner_isolation.py",)),
+    "child": (
+        "src/roboasm/runner/child.py",
+        ("tests/test_runner_proxy.py", "tests/test_runner_isolation.py"),
+    ),
     "handling": (
         "src/roboasm/workcell/handling.py",
         ("tests/test_handling.py", "tests/test_wrong_scripts.py"),

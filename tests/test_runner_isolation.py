@@ -233,3 +233,70 @@ def _lock_is_free(path: Path, patience: float = 5.0) -> bool:
                 time.sleep(0.05)
     finally:
         os.close(fd)
+
+
+def test_the_child_runs_under_the_stated_limits(sim: Simulation) -> None:
+    """CPU seconds, address space and file size as ``Limits`` says; 64 processes; no core dumps."""
+    limits = Limits(wall_seconds=8, cpu_seconds=3, memory_mb=1536, file_mb=5)
+    source = """import resource
+def main(workcell):
+    names = ("CPU", "AS", "FSIZE", "NPROC", "CORE")
+    print({n: resource.getrlimit(getattr(resource, "RLIMIT_" + n)) for n in names})
+"""
+    result = _run(sim, source, limits)
+    assert result.stage == "returned", result.message
+    mb = 1 << 20
+    assert result.stdout.strip() == str(
+        {
+            "CPU": (3, 3),
+            "AS": (1536 * mb, 1536 * mb),
+            "FSIZE": (5 * mb, 5 * mb),
+            "NPROC": (64, 64),
+            "CORE": (0, 0),
+        }
+    )
+
+
+def test_a_file_a_script_writes_stops_at_its_limit(sim: Simulation, tmp_path: Path) -> None:
+    """A write past ``file_mb`` stops at it: the file holds ``file_mb``, the rest fails (EFBIG)."""
+    limits = Limits(wall_seconds=8, cpu_seconds=3, file_mb=2)
+    source = "def main(workcell):\n    open('big.bin', 'wb').write(bytes(3 << 20))\n"
+    result = _run(sim, source, limits, folder=tmp_path)
+    assert (result.stage, result.error_type) == ("raised", "OSError") and "too large" in result.message
+    assert (tmp_path / "big.bin").stat().st_size == 2 << 20
+
+
+def test_a_script_that_fills_its_memory_is_told_it_ran_out(sim: Simulation) -> None:
+    """Filled gradually, memory runs out with nothing to spare: the child still reports the error."""
+    source = """def main(workcell):
+    hoard = []
+    while True:
+        hoard.append(bytearray(1 << 20))
+"""
+    result = _run(sim, source, Limits(wall_seconds=20, cpu_seconds=8, memory_mb=700))
+    assert (result.stage, result.error_type) == ("raised", "MemoryError"), result.message + result.stderr
+
+
+def test_the_line_reported_is_the_scripts_own(sim: Simulation) -> None:
+    """The last frame in the script, not one in the API or the sandbox: a helper's raise, the call
+    into the API that failed."""
+    helper = "def fail():\n    raise RuntimeError('here')\n\ndef main(workcell):\n    fail()\n"
+    assert _run(sim, helper).line == 2
+    api = "def main(workcell):\n    x = 1\n    workcell.robot('no_such_robot')\n"
+    result = _run(sim, api)
+    assert (result.error_type, result.line) == ("NameNotFoundError", 3)
+
+
+def test_an_error_outside_the_script_has_no_line(sim: Simulation) -> None:
+    result = _run(sim, "def not_main(workcell):\n    pass\n")
+    assert (result.stage, result.error_type, result.line) == ("raised", "KeyError", None)
+
+
+def test_a_script_that_tampers_with_its_exit_fails(sim: Simulation) -> None:
+    """Having reported, the child must exit cleanly; a script that makes it exit otherwise crashed.
+    (A child forked by the fork server ends with ``os._exit``: no exit handler of the script runs.)"""
+    if MODE["fork_server"]:
+        pytest.skip("a forked child runs no exit handlers")
+    source = "import atexit, os\ndef main(workcell):\n    atexit.register(os._exit, 3)\n"
+    result = _run(sim, source)
+    assert result.stage == "crashed" and "exited with code 3" in result.message, result.message

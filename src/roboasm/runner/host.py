@@ -328,6 +328,11 @@ class _Session:
                 f"the script's process ended without reporting (exit code {code})"
                 + (f": {said}" if said else ""),
             )
+        if code != 0:
+            reported = "raised an error" if "raised" in self.verdict else "returned"
+            return self.result(
+                "crashed", f"the script {reported}, but then its process exited with code {code}, not 0"
+            )
         if "raised" in self.verdict:
             raised = self.verdict["raised"]
             line = raised.get("line") if isinstance(raised.get("line"), int) else None
