@@ -113,7 +113,7 @@ class Handler:
 
     def _width_between_fingers(self, tool: str, part: str, rel: Mat) -> float:
         """Extent of the part across the fingers; GraspError unless it sits between them."""
-        lo, hi = _box_in(self.local_box[part], rel)
+        lo, hi = moved(*self.local_box[part], rel)
         spec = self.sim.layout.config.gripper(tool)
         opening = self.sim.cell.state.fingers[tool]
         width = float(hi[0] - lo[0])
@@ -291,7 +291,7 @@ class Handler:
             )
         rel = np.linalg.inv(self.sim.layout.vise_top.matrix()) @ want
         parts = dict(cell.state.parts) | {base: Attachment.clamped(rel)}
-        lo, hi = _box_in(self.local_box[base], rel)
+        lo, hi = moved(*self.local_box[base], rel)
         vise = self.sim.layout.config.vise
         opening = vise.jaw_opening if vise.clamp == "chuck" else min(vise.jaw_opening, float(hi[0] - lo[0]))
         cell.apply(
@@ -335,11 +335,4 @@ def _local_box(
     pose: Pose, lo: Sequence[float], hi: Sequence[float]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """A part's bounding box in its own frame (from its box in the assembly frame)."""
-    return _box_in((np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)), pose.inverse().matrix())
-
-
-def _box_in(
-    box: tuple[NDArray[np.float64], NDArray[np.float64]], m: Mat
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Axis-aligned bounds of ``box`` after the transform ``m``."""
-    return moved(*box, m)
+    return moved(lo, hi, pose.inverse().matrix())

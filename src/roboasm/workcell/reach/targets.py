@@ -187,7 +187,7 @@ class Targets:
             return {"fingers": dict(base.fingers) | {tool: opening}}
         assert target.grasp is not None
         rel = np.asarray(np.linalg.inv(target.grasp), dtype=np.float64)
-        across = _box_in(lo, hi, rel)
+        across = moved(lo, hi, rel)
         held = Attachment.held(tool, rel)
         width = min(stroke, max(0.0, float(across[1][0] - across[0][0])))
         return {"parts": dict(base.parts) | {part: held}, "fingers": dict(base.fingers) | {tool: width}}
@@ -202,8 +202,3 @@ class Targets:
         if target.kind == "rack" or target.tool is None:
             return m
         return m @ cfg.gripper(target.tool).tcp.pose().matrix()
-
-
-def _box_in(lo: Mat, hi: Mat, m: Mat) -> tuple[Mat, Mat]:
-    """Axis-aligned bounds of the box ``lo``..``hi`` after the transform ``m``."""
-    return moved(lo, hi, m)
