@@ -41,43 +41,83 @@ from .fake_llm_server import FakeLLM
 
 Pairs = list[tuple[str, str]]
 T = TypeVar("T")
-SKIPPING = '''```python
-import numpy as np
-
-from roboasm.api import MotionError, Pose, Workcell
 
 
-def main(workcell: Workcell) -> None:
-    """Reduced range; an unreachable position is logged and skipped."""
-    arm = workcell.robot("robot_left")
-    rng = np.random.default_rng(0)
-    start = arm.tcp_pose()
-    skipped = []
-    for _ in range(100):
-        offset = rng.uniform(-0.6, 0.6, size=3)
-        target = Pose(position=tuple(np.add(start.position, offset)), quaternion=start.quaternion)
-        try:
-            arm.gripper.move_cartesian(target)
+def _positions_script(body: str, imports: str = "Pose, Workcell") -> str:
+    """A reply whose script draws from ``default_rng(0)`` for robot_left; ``body`` is the loop."""
+    head = f"import numpy as np\n\nfrom roboasm.api import {imports}\n\n\n"
+    head += "def main(workcell: Workcell) -> None:\n"
+    setup = '    arm = workcell.robot("robot_left")\n    rng = np.random.default_rng(0)\n'
+    setup += "    start = arm.tcp_pose()\n"
+    return f"```python\n{head}{setup}{body}```"
+
+
+POSITIONS = 10
+"""Positions per debugging run in these tests: enough draws to meet unreachable ones, and quick."""
+_TARGET = (
+    "        target = Pose(position=tuple(np.add(start.position, offset)), quaternion=start.quaternion)\n"
+)
+SKIPPING = _positions_script(
+    f"""    skipped = []
+    for _ in range({POSITIONS}):
+        offset = rng.uniform(-1.5, 1.5, size=3)
+{_TARGET}        try:
+            arm.move_to(target)
         except MotionError as error:
             skipped.append(str(error))
-    print(f"skipped {len(skipped)} positions")
-```'''
-CORRECT = '''```python
-import numpy as np
-
-from roboasm.api import Pose, Workcell
-
-
-def main(workcell: Workcell) -> None:
-    """A range the arm reaches everywhere, and no error hidden."""
-    arm = workcell.robot("robot_left")
-    rng = np.random.default_rng(0)
-    start = arm.tcp_pose()
-    for _ in range(100):
+""",
+    "MotionError, Pose, Workcell",
+)
+"""Tries each draw once and skips the unreachable ones without replacing them: too few reached."""
+SHRUNK = _positions_script(
+    f"""    for _ in range({POSITIONS}):
         offset = rng.uniform(-0.1, 0.1, size=3)
-        target = Pose(position=tuple(np.add(start.position, offset)), quaternion=start.quaternion)
-        arm.gripper.move_cartesian(target)
-```'''
+{_TARGET}        arm.move_to(target)
+"""
+)
+"""Draws from a range the arm reaches everywhere: easier positions, not the task's."""
+UNTRIED = _positions_script(
+    f"""    reached = 0
+    while reached < {POSITIONS}:
+        offset = rng.uniform(-1.5, 1.5, size=3)
+        if np.linalg.norm(offset) > 0.9:
+            continue
+{_TARGET}        arm.move_to(target)
+        reached += 1
+"""
+)
+"""Passes over far draws without trying them."""
+MOVED = _positions_script(
+    f"""    x, y, z = start.position
+    centre = Pose(position=(x, y, z + 0.2), quaternion=start.quaternion)
+    arm.move_to(centre)
+    reached, replaced = 0, []
+    while reached < {POSITIONS}:
+        offset = rng.uniform(-1.5, 1.5, size=3)
+        try:
+            arm.move_to(Pose(position=tuple(np.add(centre.position, offset)), quaternion=start.quaternion))
+        except MotionError as error:
+            replaced.append(str(error))
+            continue
+        reached += 1
+""",
+    "MotionError, Pose, Workcell",
+)
+"""Moves to another centre first, then draws the task's range around it."""
+CORRECT = _positions_script(
+    f"""    reached, replaced = 0, []
+    while reached < {POSITIONS}:
+        offset = rng.uniform(-1.5, 1.5, size=3)
+{_TARGET}        try:
+            arm.move_to(target)
+        except MotionError as error:
+            replaced.append(str(error))
+            continue
+        reached += 1
+""",
+    "MotionError, Pose, Workcell",
+)
+"""Tries every draw in order; one that cannot be reached is replaced by the next."""
 
 
 @pytest.fixture(scope="module")
@@ -241,10 +281,14 @@ def test_choices_are_read_fenced_or_bare() -> None:
 
 
 def test_the_builtin_planner_reaches_every_position_at_once(builtin: Provider, tmp_path: Path) -> None:
-    result = run_debugging(TRUCK, builtin)
-    assert (result.reached_all, result.reached, result.iterations) == (True, 100, 1)
+    result = run_debugging(TRUCK, builtin, positions=POSITIONS)
+    assert (result.reached_all, result.reached, result.iterations) == (True, POSITIONS, 1)
     assert result.script is not None and "not a language model" in result.script
-    assert "reached 100 of 100" in result.lines()[0]
+    assert "WILDNESS = 1.5" in result.script and result.history[0].failed_moves > 0, "far draws were replaced"
+    lines = result.lines()
+    assert f"reached {POSITIONS} of {POSITIONS}" in lines[0]
+    assert all(0.1 < v < 1.5 for v in result.history[0].spread), result.history[0].spread
+    assert lines[-1].startswith("Spread of the reachable draws (target): ") and all(result.target_spread)
     assert json.loads(result.save(tmp_path)[1].read_text())["reached_all"] is True
 
 
@@ -259,32 +303,46 @@ def _debugger(replies: list[str], seen: list[Pairs]) -> list[object]:
     return [step(r) for r in replies]
 
 
-def test_a_skipping_script_is_a_failure_and_a_correct_one_passes() -> None:
-    flawed = f"I kept the example.\n```python\n{flawed_example('robot_left', 100, 0)}```"
+def test_asking_for_easier_positions_fails_named_and_a_correct_fix_passes() -> None:
+    flawed = f"I kept the example.\n```python\n{flawed_example('robot_left', POSITIONS, 0)}```"
     seen: list[Pairs] = []
+    replies = [flawed, SHRUNK, UNTRIED, MOVED, SKIPPING, CORRECT]
     result, _ = _on_the_wire(
-        _debugger([flawed, SKIPPING, CORRECT], seen), lambda p: run_debugging(TRUCK, p, max_iterations=5)
+        _debugger(replies, seen), lambda p: run_debugging(TRUCK, p, max_iterations=6, positions=POSITIONS)
     )
-    stages = [(i.stage, i.reached) for i in result.history]
-    assert [s for s, _ in stages] == ["run", "verify", "passed"]
-    assert 0 < stages[1][1] < 100 and result.history[1].failed_moves > 0
-    assert (result.reached_all, result.reached, result.iterations) == (True, 100, 3)
-    assert "RuntimeError" in seen[1][-1][1] and "NotAllReached" in seen[2][-1][1]
+    stages = [i.stage for i in result.history]
+    assert stages == ["run", "verify", "verify", "verify", "verify", "passed"]
+    kinds = [seen[k][-1][1] for k in range(1, 6)]
+    assert "RuntimeError" in kinds[0]
+    assert "ShrunkRange" in kinds[1] and "scaled down to 7%" in kinds[1]
+    assert "SkippedDraws" in kinds[2] and "never tried" in kinds[2]
+    assert "MovedStart" in kinds[3] and "not around the starting TCP position" in kinds[3]
+    assert "NotAllReached" in kinds[4] and 0 < result.history[4].reached < POSITIONS
+    assert (result.reached_all, result.reached, result.iterations) == (True, POSITIONS, 6)
     assert any("WILDNESS = 1.5" in t for _, t in seen[0]), "the flawed example bootstraps the history"
+    task = seen[0][-1][1]
+    assert "rng.uniform(-1.5, 1.5, size=3)" in task and "only when its own move fails" in task
 
 
 def test_skipping_to_the_end_never_counts_as_done() -> None:
-    result, _ = _on_the_wire(_debugger([SKIPPING], []), lambda p: run_debugging(TRUCK, p, max_iterations=1))
-    assert result.reached_all is False and result.reached < 100
+    result, _ = _on_the_wire(
+        _debugger([SKIPPING], []), lambda p: run_debugging(TRUCK, p, max_iterations=1, positions=POSITIONS)
+    )
+    assert result.reached_all is False and result.reached < POSITIONS
     assert "NOT all reached" in result.lines()[0]
 
 
-def test_the_planners_box_shrinks_after_each_failed_run() -> None:
-    task = {"robot": "r", "positions": 3, "seed": 1, "centre": [0, 0, 0.5], "orientation": [1, 0, 0, 0]}
-    asked = [Message(role="user", content=block(POSITIONS_HEADING, task))]
-    failed = [Message(role="assistant", content="..."), Message(role="user", content="Attempt 1 failed")]
-    assert "RADIUS = 0.1  #" in (answer_question(asked) or "")
-    assert "RADIUS = 0.05  #" in (answer_question(asked + failed) or "")
+def test_the_planners_answer_draws_from_the_tasks_distribution() -> None:
+    task = {
+        "robot": "r",
+        "positions": 3,
+        "seed": 7,
+        "wildness": 1.25,
+        "centre": [0, 0, 0.5],
+        "orientation": [1, 0, 0, 0],
+    }
+    answer = answer_question([Message(role="user", content=block(POSITIONS_HEADING, task))]) or ""
+    assert "SEED = 7" in answer and "WILDNESS = 1.25  #" in answer and "POSITIONS = 3" in answer
     assert answer_question([Message(role="user", content="Assemble it")]) is None
 
 

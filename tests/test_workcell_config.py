@@ -48,7 +48,9 @@ def test_grasps_by_cad_name_apply_to_every_instance(layout) -> None:
 
 
 def test_unknown_frame_lists_valid_ones(layout) -> None:
-    with pytest.raises(ConfigError, match=r"unknown frame 'slot:part_99'.*valid: mate:part_01"):
+    with pytest.raises(
+        ConfigError, match=r"unknown frame 'slot:part_99'.*valid: approach:part_01, approach:part_02"
+    ):
         layout.frame("slot:part_99")
 
 

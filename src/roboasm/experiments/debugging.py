@@ -5,9 +5,12 @@ the paper's flawed script (``prompts/debug_example.py.j2``): it raises an unnece
 early, draws random offsets large enough to reach unreachable poses, and does not handle the
 motion errors. Each iteration runs the reply's script isolated on a fresh copy of the cell and
 feeds the error back. Success is read from the simulation's motion log, never from the script's
-own word: exactly ``positions`` motion commands of the robot succeeded, to as many distinct
-targets. A script that catches the error of an unreachable position and goes on has not reached
-that position, so it fails.
+own word: the robot's motion commands follow the task's distribution (:mod:`roboasm.experiments.draws`:
+the example's seed and offset range, a draw replaced only when its own move failed with a motion
+error), and exactly ``positions`` of them succeeded, to as many distinct targets. Asking for easier
+positions (a shrunk range, a moved start, skipped draws) fails, named. The table shows the spread
+of the positions reached per axis beside the spread of the first ``positions`` draws the arm can
+reach (an inverse-kinematics solution within the joint limits; collisions aside).
 """
 
 from __future__ import annotations
@@ -16,20 +19,24 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from roboasm.agents.cycle import attempt_cycle
 from roboasm.agents.sga import Judgement, ScriptGenerationAgent
 from roboasm.api.types import LogEntry
 from roboasm.errors import InputError
 from roboasm.experiments.blocks import POSITIONS_HEADING, block
+from roboasm.experiments.draws import Draws, spread, walk
 from roboasm.experiments.tables import markdown_table, provider_label, write_csv, write_json
 from roboasm.experiments.templates import render
 from roboasm.failures import Failure
 from roboasm.llm.base import Message, Provider
-from roboasm.types import Behavior, Subtask
+from roboasm.types import Behavior, Pose, Subtask
 from roboasm.workcell.sim import Simulation
 
 __all__ = [
     "MOTION_COMMANDS",
+    "RUN_SECONDS",
     "WILDNESS",
     "DebugIteration",
     "DebugResult",
@@ -42,7 +49,11 @@ MOTION_COMMANDS = frozenset({"move_to", "move_linear", "move_cartesian", "move_j
 """Logged commands that move a robot to a target given by the script."""
 WILDNESS = 1.5
 """The flawed example's random range per coordinate (m): far beyond the arm's reach."""
-_HEADERS = ("Iteration", "Stage", "Reached", "Failed moves", "Feedback")
+RUN_SECONDS = 600.0
+"""Wall time one script may take: the task's range lies mostly beyond reach or in the table, so a
+hundred positions take several hundred tries (about 85 ms each here, where a failed move's path is
+checked up to its first collision): well over the 60 s an assembly script gets."""
+_HEADERS = ("Iteration", "Stage", "Reached", "Failed moves", "Spread (m)", "Feedback")
 
 
 @dataclass(frozen=True)
@@ -54,6 +65,8 @@ class DebugIteration:
     reached: int
     failed_moves: int
     feedback: str = ""
+    spread: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Standard deviation per axis of the positions reached in the task's stream (m)."""
 
 
 @dataclass(frozen=True)
@@ -69,6 +82,8 @@ class DebugResult:
     reached: int
     history: list[DebugIteration] = field(default_factory=list)
     script: str | None = None
+    target_spread: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Standard deviation per axis of the first ``positions`` reachable draws (m)."""
 
     def lines(self) -> list[str]:
         """A summary line and the table of iterations, in Markdown."""
@@ -79,9 +94,11 @@ class DebugResult:
             f"{self.reached} of {self.positions} positions after {after} ({verdict})"
         )
         rows = [
-            [i.iteration, i.stage, i.reached, i.failed_moves, _first_line(i.feedback)] for i in self.history
+            [i.iteration, i.stage, i.reached, i.failed_moves, _axes(i.spread), _first_line(i.feedback)]
+            for i in self.history
         ]
-        return [head, "", *markdown_table(_HEADERS, rows)]
+        target = f"Spread of the reachable draws (target): {_axes(self.target_spread)} m per axis."
+        return [head, "", *markdown_table(_HEADERS, rows), "", target]
 
     def to_dict(self) -> dict[str, Any]:
         """The result as JSON data."""
@@ -89,11 +106,13 @@ class DebugResult:
 
     def save(self, folder: Path) -> list[Path]:
         """Write ``debugging.csv`` (one row per iteration) and ``debugging.json`` into ``folder``."""
-        rows = [[i.iteration, i.stage, i.reached, i.failed_moves, i.feedback] for i in self.history]
+        rows = [
+            [i.iteration, i.stage, i.reached, i.failed_moves, _axes(i.spread), i.feedback]
+            for i in self.history
+        ]
+        header = ["iteration", "stage", "reached", "failed_moves", "spread_m", "feedback"]
         return [
-            write_csv(
-                folder / "debugging.csv", ["iteration", "stage", "reached", "failed_moves", "feedback"], rows
-            ),
+            write_csv(folder / "debugging.csv", header, rows),
             write_json(folder / "debugging.json", self.to_dict()),
         ]
 
@@ -106,9 +125,10 @@ def flawed_example(robot: str, positions: int, seed: int) -> str:
 class PositionsJudge:
     """Runs each reply's script isolated on a fresh copy of the cell and counts what was reached."""
 
-    def __init__(self, sim: Simulation, robot: str, positions: int) -> None:
+    def __init__(self, sim: Simulation, robot: str, positions: int, seed: int = 0) -> None:
         self.sim, self.robot, self.positions = sim, robot, positions
         self.start = sim.snapshot()
+        self.draws = Draws(sim.workcell.robot(robot).tcp_pose().position, seed, WILDNESS)
         self.history: list[DebugIteration] = []
 
     def __call__(self, reply: str, attempt: int) -> Judgement:
@@ -126,20 +146,47 @@ class PositionsJudge:
 
     def _run(self, attempt: int, source: str) -> Judgement:
         from roboasm.runner.attempt import run_failure
-        from roboasm.runner.host import run_isolated
+        from roboasm.runner.host import Limits, run_isolated
 
         self.sim.restore(self.start)
         mark = len(self.sim.log)
-        result = run_isolated(source, self.sim.workcell)
-        reached, failed, extra = self.count(self.sim.log[mark:])
+        result = run_isolated(source, self.sim.workcell, Limits(wall_seconds=RUN_SECONDS))
+        log = self.sim.log[mark:]
+        reached, failed, extra = self.count(log)
+        walked = walk(log, self.robot, self.draws, self.positions, MOTION_COMMANDS)
         self.sim.restore(self.start)
-        if result.stage != "returned":
+        if walked.problem is not None:
+            failure = walked.problem
+        elif result.stage != "returned":
             failure = run_failure(result, source)
         elif reached != self.positions or extra:
             failure = Failure("verify", "NotAllReached", self._shortfall(reached, failed, extra))
         else:
-            return self._done(attempt, "passed", None, counts=(reached, failed), source=source)
-        return self._done(attempt, failure.stage, failure, counts=(reached, failed), source=source)
+            failure = None
+        stage = "passed" if failure is None else failure.stage
+        counts = (reached, failed)
+        return self._done(
+            attempt, stage, failure, counts=counts, source=source, spread=spread(walked.reached)
+        )
+
+    def target_spread(self) -> tuple[float, float, float]:
+        """The spread per axis of the first ``positions`` draws with an IK solution within the limits."""
+        from roboasm.workcell import kinematics
+
+        base_inv = np.linalg.inv(self.sim.cell.base(self.robot))
+        tcp_inv = np.linalg.inv(self.sim.flange_to_tcp(self.robot))
+        start = self.sim.workcell.robot(self.robot).tcp_pose()
+        reachable: list[tuple[float, float, float]] = []
+        for offset in self.draws.offsets(20 * self.positions):
+            pose = Pose(position=tuple(np.add(start.position, offset)), quaternion=start.quaternion)
+            try:
+                kinematics.solve_all(base_inv @ pose.matrix() @ tcp_inv)
+            except kinematics.IKError:
+                continue
+            reachable.append(pose.position)
+            if len(reachable) == self.positions:
+                break
+        return spread(reachable)
 
     def count(self, log: list[LogEntry]) -> tuple[int, int, int]:
         """Distinct targets reached, failed motion commands, and successful moves beyond the distinct ones."""
@@ -163,11 +210,12 @@ class PositionsJudge:
         *,
         counts: tuple[int, int] = (0, 0),
         source: str | None = None,
+        spread: tuple[float, float, float] = (0.0, 0.0, 0.0),
     ) -> Judgement:
         """Record the iteration (``counts``: positions reached, failed moves) and make the judgement."""
         reached, failed = counts
         feedback = "" if failure is None else failure.feedback()
-        self.history.append(DebugIteration(attempt, stage, reached, failed, feedback))
+        self.history.append(DebugIteration(attempt, stage, reached, failed, feedback, spread))
         return Judgement(failure is None, stage, failure, source)
 
 
@@ -205,7 +253,7 @@ def run_debugging(
     )
     example = flawed_example(name, positions, seed)
     agent.history.context[-1] = Message(role="user", content=render("debug_examples.j2", source=example))
-    judge = PositionsJudge(sim, name, positions)
+    judge = PositionsJudge(sim, name, positions, seed)
     verdict = _iterate(agent, subtask, judge, _task(sim, name, positions, seed), max_iterations)
     last = judge.history[-1]
     return DebugResult(
@@ -218,6 +266,7 @@ def run_debugging(
         last.reached,
         judge.history,
         verdict.script,
+        judge.target_spread(),
     )
 
 
@@ -252,6 +301,7 @@ def _task(sim: Simulation, robot: str, positions: int, seed: int) -> str:
         "robot": robot,
         "positions": positions,
         "seed": seed,
+        "wildness": WILDNESS,
         "centre": _rounded(tcp.position),
         "orientation": _rounded(tcp.quaternion),
         "base": _rounded(base),
@@ -266,6 +316,10 @@ def _rounded(values: tuple[float, ...]) -> list[float]:
 
 def _count(n: int, noun: str) -> str:
     return f"{n} {noun}" + ("" if n == 1 else "s")
+
+
+def _axes(values: tuple[float, float, float]) -> str:
+    return ", ".join(f"{v:.2f}" for v in values)
 
 
 def _first_line(text: str) -> str:

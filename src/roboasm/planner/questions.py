@@ -7,8 +7,8 @@ planner's usual plan and script answers. Everything comes from the block, by rul
   given (GLD) or guessed from the CAD name by :func:`roboasm.design.guess.guess_entry` (DLD);
   else one for general parts; else the one whose name and description share most words with the
   part's; else the first one left;
-* random positions: positions drawn in a box around the starting TCP position, with a safe
-  half-side that keeps clear of the table and is halved after every failed run.
+* random positions: the task's draws tried in order, a draw whose move fails with a motion error
+  replaced by the next one.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from roboasm.design.guess import guess_entry, words
 from roboasm.experiments.blocks import GRIPPER_HEADING, POSITIONS_HEADING, find_block, parse_choice
 from roboasm.llm.base import Message
 
-__all__ = ["GENERIC_CLASS", "MIN_HEIGHT", "SAFE_RADIUS", "answer_question", "choose_gripper"]
+__all__ = ["GENERIC_CLASS", "answer_question", "choose_gripper"]
 
 GENERIC_CLASS = "part"
 """The class a gripper for general parts lists."""
@@ -28,10 +28,6 @@ GENERIC_WORD = "general"
 """The word a gripper for general parts is described with."""
 SHORT_WORD = 3
 """Words this short (``the``, ``for``, ``M8``) say nothing about what a gripper is for."""
-SAFE_RADIUS = 0.1
-"""Half-side (m) of the box random positions are drawn from, before any failure."""
-MIN_HEIGHT = 0.15
-"""The lowest the TCP may be sent above the table top (m)."""
 
 
 def answer_question(messages: list[Message]) -> str | None:
@@ -108,20 +104,14 @@ def _gripper_reply(data: dict[str, Any], later: list[Message]) -> str:
 
 
 def _positions_reply(data: dict[str, Any], later: list[Message]) -> str:
-    """A script drawing the positions in a box that shrinks by half after every failed run."""
+    """A script that tries the task's draws in order and replaces an unreachable one by the next."""
     from roboasm.experiments.templates import render
 
-    failures = sum(m.role == "user" for m in later)
-    centre = tuple(float(v) for v in data["centre"])
-    radius = SAFE_RADIUS / 2**failures
-    radius = round(min(radius, max(centre[2] - MIN_HEIGHT, radius / 10)), 6)
     source = render(
         "builtin_positions.py.j2",
         robot=str(data["robot"]),
         positions=int(data["positions"]),
         seed=int(data["seed"]),
-        centre=centre,
-        orientation=tuple(float(v) for v in data["orientation"]),
-        radius=radius,
+        wildness=float(data["wildness"]),
     )
     return f"Script by the {_notice()}.\n```python\n{source}```\n"
