@@ -7,6 +7,7 @@ import re
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from roboasm.workcell.layout import Layout, load_layout
@@ -79,11 +80,14 @@ def test_the_report_serialises(report: ReachReport) -> None:
     assert set(row["robots"][0]) >= {"robot", "ok", "branches", "distance", "reach", "reason"}
 
 
-def test_the_slender_axle_is_held_near_its_trailing_end_like_the_planner(report: ReachReport) -> None:
-    axle = [row for row in report.rows if row.part == "part_04"]
-    assert axle and all(row.grasp_offset > 0.05 for row in axle)
-    kingpin = [row for row in report.rows if row.part == "part_03"]
-    assert kingpin and all(row.grasp_offset == 0.0 for row in kingpin)
+def test_the_slender_axle_is_targeted_with_its_configured_grasp(report: ReachReport, truck: Layout) -> None:
+    """One grasp for everyone: the report checks the grasp ``grasp_pose`` gives (near the axle's
+    trailing end in the truck's workcell.toml), composed with the slot."""
+    grasp = truck.grasps[("part_04", "all_purpose_gripper")]
+    assert grasp.position[2] > 0.1, "the truck's axle grasp is near the end that goes in last"
+    row = next(r for r in report.rows if r.target == "slot:part_04")
+    want = truck.part_start["part_04"].compose(grasp).position
+    assert np.allclose(row.position, want, atol=1e-6)
 
 
 def test_a_far_tray_names_its_slots_and_says_where_to_move_it(far: ReachReport, truck: Layout) -> None:

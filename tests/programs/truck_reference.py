@@ -136,14 +136,7 @@ def main(workcell: Workcell) -> None:
     mount(workcell, "robot_right", plate, grasp, backoff=0.09)
     grasp = pick(workcell, "robot_left", "all_purpose_gripper", hanger)
     mount(workcell, "robot_left", hanger, grasp, backoff=0.06)
-    trailing_end = Pose(position=(0.0, 0.0, 0.125))  # grip the axle near the end that goes in last
-    grasp = pick(
-        workcell,
-        "robot_left",
-        "all_purpose_gripper",
-        axle,
-        _compose(trailing_end, workcell.grasp_pose(axle, "all_purpose_gripper")),
-    )
+    grasp = pick(workcell, "robot_left", "all_purpose_gripper", axle)  # held near its trailing end
     mount(workcell, "robot_left", axle, grasp, backoff=0.24)
     nut = next(p.id for p in workcell.parts() if p.name == "Nut" and p.host == kingpin)
     grasp = pick(workcell, "robot_right", "ratcheting_gripper", nut)

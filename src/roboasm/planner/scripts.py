@@ -14,7 +14,6 @@ from typing import Any
 
 from roboasm.api.errors import CollisionError, DetectionError
 from roboasm.behaviors import behavior
-from roboasm.constants import END_MARGIN, SLENDER
 from roboasm.facts import CellFacts
 from roboasm.failures import Failure
 from roboasm.templating import strict_environment
@@ -66,18 +65,7 @@ def _options(facts: CellFacts, subtask: dict[str, Any], failures: list[Failure])
         "look": VIA if any(f.kind == DETECTION for f in failures) else 0,
         "camera": _camera(facts, robot),
         "assorted": facts.mode == "assorted",
-        "trailing": _slender(facts, subtask),
-        "end_margin": END_MARGIN,
     }
-
-
-def _slender(facts: CellFacts, subtask: dict[str, Any]) -> bool:
-    """A part much longer than it is thick that goes into a host (a shaft or a pin)."""
-    part = subtask.get("part")
-    if part is None:
-        return False
-    fact = facts.part(str(part))
-    return fact.host is not None and max(fact.size) >= SLENDER * min(fact.size)
 
 
 def _along(facts: CellFacts, subtask: dict[str, Any], collided: list[Failure]) -> list[float] | None:

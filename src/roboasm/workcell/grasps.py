@@ -11,8 +11,8 @@ closed fingers, the gripper's body and the wrist over the whole insertion from t
 frame, the opened fingers as they back away. Parts already mated are the boxes of their convex
 collision pieces (what the simulation collides; the whole bounding box where the design folder has
 none: an angle bracket's box would fill the space over its flange), the vise, its jaws and the
-table are boxes; the built-in planner's habit of holding a slender part near its trailing end is
-taken into account.
+table are boxes. A slender part that goes into a host is held near the end that goes in last; the
+grasp written to ``workcell.toml`` (what ``grasp_pose`` gives every script) is the one checked.
 """
 
 from __future__ import annotations
@@ -204,13 +204,13 @@ class Grasp:
     gripper: str
     rotation: Mat
     position: Mat
-    used: Mat
-    """The TCP origin where the built-in planner holds it (shifted for slender parts)."""
+    """The TCP origin in the part frame: centred across the part, and for a slender part that goes
+    into a host, near the end that goes in last (the fingers stay clear of the host)."""
     width: float
     opening: float
     """How wide the built-in planner opens the fingers to pick it."""
-    tips: tuple[float, float]
-    """Fingertip heights above the tray top at ``position`` and at ``used`` (m)."""
+    tip: float
+    """Fingertip height above the tray top (m)."""
 
 
 def plan_grasp(shape: Shape, rest: Rest, gripper: GripperConfig, mate: Mate) -> Grasp | str:
@@ -251,30 +251,22 @@ def _grasp_across(shape: Shape, tilted: Mat, k: int, gripper: GripperConfig, mat
     tight = shape.to_part(corners(shape.lo, shape.hi)) @ g
     top, bottom = float(tight[:, 2].min()), float(tight[:, 2].max())
     centre = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.0])
-    shift = _planner_shift(shape, g, mate) @ g
+    shift = _trailing_shift(shape, g, mate) @ g
     tcp = centre + np.array([shift[0], shift[1], 0.0])
     depth = _depth(
         shape, g, mate, tcp=tcp, shift_u=float(shift[2]), extent=(top, bottom), width=width, gripper=gripper
     )
     if isinstance(depth, str):
         return depth
-    position = g @ (centre + np.array([0.0, 0.0, depth]))
+    position = g @ (centre + np.array([0.0, 0.0, depth])) + g @ shift
     size = shape.local[1] - shape.local[0]
     opening = min(gripper.stroke, max(float(size[0]), float(size[1])) + 0.012)
-    return Grasp(
-        shape.part.id,
-        gripper.name,
-        g,
-        position,
-        position + g @ shift,
-        width,
-        opening,
-        (bottom - depth, bottom - depth - float(shift[2])),
-    )
+    return Grasp(shape.part.id, gripper.name, g, position, width, opening, bottom - depth - float(shift[2]))
 
 
-def _planner_shift(shape: Shape, g: Mat, mate: Mate) -> Mat:
-    """The built-in planner's move of the grasp toward a slender part's trailing end (part frame)."""
+def _trailing_shift(shape: Shape, g: Mat, mate: Mate) -> Mat:
+    """The move of the grasp from the part's middle toward a slender part's trailing end, so the
+    fingers stay clear of the host it goes into (part frame); none if gripped from its end."""
     if not mate.slender:
         return np.zeros(3)
     axis = shape.rotation.T @ mate.direction
@@ -406,10 +398,9 @@ def tray_zones(
     thick, wide = finger_size(gripper)
     half = np.array([grasp.opening / 2 + thick, wide / 2]) + _ZONE
     body = np.array(gripper.body[:2]) / 2 + _ZONE
-    for origin, tip in zip((grasp.position, grasp.used), grasp.tips, strict=True):
-        at = (tilted @ origin)[:2] - centre
-        fingers.append(_rect(at, half, k))
-        bodies.append((_rect(at, body, k), tip + gripper.finger_length - 0.005))
+    at = (tilted @ grasp.position)[:2] - centre
+    fingers.append(_rect(at, half, k))
+    bodies.append((_rect(at, body, k), grasp.tip + gripper.finger_length - 0.005))
     return fingers, bodies
 
 

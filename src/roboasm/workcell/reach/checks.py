@@ -48,10 +48,7 @@ class Checker:
             round(float(target.tcp[2, 3]), 6),
         )
         fixture = self.targets.fixture(target.kind)
-        offset = round(target.grasp_offset, 4)
-        return ReachRow(
-            target.name, target.kind, target.part, target.tool, fixture, position, answers, offset
-        )
+        return ReachRow(target.name, target.kind, target.part, target.tool, fixture, position, answers)
 
     def _check(self, target: Target, robot: str) -> RobotReach:
         """IK on every branch, then a collision test of each branch's configuration."""

@@ -62,9 +62,8 @@ class RobotReach:
 class ReachRow:
     """One target (with one tool) and, per robot, whether it is reached.
 
-    ``position``: the TCP (for a rack slot: the tool's mount frame) in the world (m);
-    ``grasp_offset``: how far (m) the grasp was moved from the configured one toward the part's
-    trailing end, as the built-in planner holds slender parts (0: the configured grasp).
+    ``position``: the TCP (for a rack slot: the tool's mount frame) in the world (m), with the
+    configured grasp (what ``grasp_pose`` gives every script) for a part target.
     """
 
     target: str
@@ -74,7 +73,6 @@ class ReachRow:
     fixture: str
     position: Vec3
     robots: tuple[RobotReach, ...]
-    grasp_offset: float = 0.0
 
     @property
     def ok(self) -> bool:

@@ -20,7 +20,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from roboasm.boxes import moved
-from roboasm.constants import END_MARGIN, SLENDER  # held as the built-in planner holds them
 from roboasm.types import Pose
 from roboasm.workcell.layout import Layout
 from roboasm.workcell.reach.report import Kind
@@ -51,7 +50,6 @@ class Target:
     held: bool
     extra: frozenset[frozenset[str]]
     grasp: Mat | None = None
-    grasp_offset: float = 0.0
 
 
 class Targets:
@@ -87,7 +85,7 @@ class Targets:
 
     def _part_targets(self, part: str, tool: str) -> list[Target]:
         """The slot, the point above it, the mate pose and the approach frame of ``part``."""
-        grasp, offset = self._grasp(part, tool)
+        grasp = self.layout.grasps[(part, tool)].matrix()
         slot = self.layout.part_start[part].matrix() @ grasp
         above = slot.copy()
         above[2, 3] += CLEARANCE
@@ -103,28 +101,7 @@ class Targets:
             (mate_name, mate_kind, mate, True, self._mate_contacts(part)),
             (f"approach:{part}", "approach", approach, True, none),
         ]
-        return [Target(n, k, part, tool, tcp, held, extra, grasp, offset) for n, k, tcp, held, extra in specs]
-
-    def _grasp(self, part: str, tool: str) -> tuple[Mat, float]:
-        """The grasp the built-in planner's pick uses, and how far it moved from the configured one.
-
-        A slender part inserted into a host, gripped across its axis, is held :data:`END_MARGIN`
-        from the end that goes in last (as ``pick.py.j2`` does); any other grasp is as configured.
-        """
-        grasp = self.layout.grasps[(part, tool)].matrix()
-        step = self.sim.handler.step.get(part)
-        lo, hi = self.sim.handler.local_box[part]
-        size = hi - lo
-        if step is None or step.host is None or step.direction is None or max(size) < SLENDER * min(size):
-            return grasp, 0.0
-        base = self.layout.part_mate[self.layout.assembly.base_part].rotation_matrix()
-        local = self.layout.part_mate[part].rotation_matrix().T @ (base @ np.asarray(step.direction))
-        if abs(float(grasp[:3, 2] @ local)) > 0.5:
-            return grasp, 0.0
-        offset = float(np.abs(local) @ size) / 2 - END_MARGIN
-        shift = np.eye(4)
-        shift[:3, 3] = -offset * local
-        return shift @ grasp, offset
+        return [Target(n, k, part, tool, tcp, held, extra, grasp) for n, k, tcp, held, extra in specs]
 
     def _mate_contacts(self, part: str) -> frozenset[frozenset[str]]:
         """Contacts a part at its mate pose may make: its design neighbours, the vise for the base."""
