@@ -75,3 +75,12 @@ def test_the_reference_states_the_lead_in_tolerance_the_workcell_uses() -> None:
 
     said = f"{LEAD_IN_MM:.1f} mm off the axis or {LEAD_IN_ANGLE_DEG:.1f} degrees tilted"
     assert said in " ".join((Robot.insert.__doc__ or "").split())
+
+
+def test_the_reference_states_the_rest_gap_the_workcell_uses() -> None:
+    """What ``release()`` says rests and what falls is the workcell's own ``REST_GAP``."""
+    from roboasm.api.commands import Gripper
+    from roboasm.constants import REST_GAP
+
+    said = " ".join((Gripper.release.__doc__ or "").split())
+    assert f"within {REST_GAP * 1e3:.0f} mm below it" in said and "recorded as dropped" in said

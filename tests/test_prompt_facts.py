@@ -277,7 +277,10 @@ def test_the_tda_is_told_how_to_choose_a_robot(layout: Layout, tda: History) -> 
     rules = " ".join(tda.system[0].content.split())
     assert "Choosing the robot for a part" in rules
     assert 'It must reach the part\'s tray slot, its "approach:<part>" target' in rules
-    assert "A robot takes tools from its own side of the rack" in rules
+    assert (
+        "A robot prefers tools on its own side of the rack" in rules
+        and "takes it from the other side" in rules
+    )
     assert "A robot must not work where the other robot is working" in rules
     assert 'the other one goes home first: plan a "Home" subtask for it' in rules
     text = _context(tda)

@@ -78,7 +78,13 @@ class Gripper(Protocol):
         ...
 
     def release(self) -> None:
-        """Open and let go of the held part. Unsupported parts fall and are recorded as dropped."""
+        """Open and let go of the held part.
+
+        A part seated at its mate pose stays there (it is mated to its host); any other part rests
+        on what is within 3 mm below it (the tray, the vise, the table, another part) and otherwise
+        falls straight down and is recorded as dropped (which fails the subtask). A part half-way
+        into its host is not seated: it falls.
+        """
         ...
 
     def move_cartesian(self, pose: Pose) -> None:

@@ -33,7 +33,8 @@ def check(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Fai
 
 SPEC = BehaviorSpec(
     Behavior.DETECT,
-    summary='locate a part with a camera (needs "part"; "robot" whose wrist camera looks)',
+    summary='locate a part with a camera (needs "part"; "robot" whose wrist camera looks); needed only '
+    "where parts lie loose in a bin (assorted mode): in a kit tray they lie exactly at their slots",
     needs=("part",),
     check=check,
     template="detect.py.j2",
