@@ -300,3 +300,68 @@ def test_a_script_that_tampers_with_its_exit_fails(sim: Simulation) -> None:
     source = "import atexit, os\ndef main(workcell):\n    atexit.register(os._exit, 3)\n"
     result = _run(sim, source)
     assert result.stage == "crashed" and "exited with code 3" in result.message, result.message
+
+
+def test_the_default_limits_are_applied(sim: Simulation) -> None:
+    """Without limits given, a run has 60 s, 20 s of CPU, 2048 MB and files of 16 MB."""
+    source = """import resource
+def main(workcell):
+    print([resource.getrlimit(getattr(resource, "RLIMIT_" + n))[0] for n in ("CPU", "AS", "FSIZE")])
+"""
+    result = run_isolated(source, sim.workcell, fork_server=MODE["fork_server"])
+    assert result.stage == "returned", result.message
+    assert result.stdout.strip() == str([20, 2048 << 20, 16 << 20])
+
+
+def test_every_command_is_counted(sim: Simulation) -> None:
+    source = "def main(workcell):\n    workcell.robots\n    workcell.robot('robot_left').joints()\n"
+    assert _run(sim, source).commands == 3, "robots, robot(), joints()"
+
+
+def test_fields_come_only_with_the_parents_own_error(sim: Simulation) -> None:
+    caught = """from roboasm.api import Pose
+def main(workcell):
+    workcell.robot("robot_left").move_to(Pose(position=(3.0, 0.0, 0.5)))
+"""
+    result = _run(sim, caught)
+    assert result.error_type == "UnreachableError" and result.fields["distance"] > result.fields["reach"]
+    made_up = """from roboasm.api import UnreachableError, Pose
+def main(workcell):
+    raise UnreachableError("robot_left", Pose(position=(9.0, 0.0, 0.0)), 9.0, 1.3, "made up")
+"""
+    result = _run(sim, made_up)
+    assert (result.stage, result.error_type, result.fields) == ("raised", "UnreachableError", {})
+
+
+def test_a_raw_request_for_a_private_member_is_refused_by_the_parent(sim: Simulation) -> None:
+    """A script that bypasses the proxy and writes to the channel itself meets the parent's check."""
+    source = """from roboasm.api import WorkcellError
+def main(workcell):
+    channel = object.__getattribute__(workcell, "_channel")  # the proxy's own link to the parent
+    for name in ("_is_protocol", "_sim", "robots"):
+        try:
+            channel.ask({"ref": 0, "get": name})
+            print(name, False)
+        except WorkcellError:
+            print(name, True)
+"""
+    result = _run(sim, source)
+    assert result.stage == "returned", result.message + result.stderr
+    assert result.stdout.split("\n")[:3] == ["_is_protocol True", "_sim True", "robots False"]
+
+
+def test_a_run_without_a_folder_leaves_none_behind(sim: Simulation) -> None:
+    result = _run(sim, "import os\ndef main(workcell):\n    print(os.getcwd())\n")
+    folder = Path(result.stdout.strip())
+    assert folder.name.startswith("roboasm-run-") and not folder.exists()
+
+
+def test_a_child_that_ends_without_reporting_quotes_its_last_words(sim: Simulation) -> None:
+    source = """import os, sys
+def main(workcell):
+    sys.stderr.write("first\\n" + "x" * 300 + "\\n")
+    sys.stderr.flush()
+    os._exit(0)
+"""
+    result = _run(sim, source)
+    assert result.stage == "crashed" and result.message.endswith(": " + "x" * 200), result.message
