@@ -195,9 +195,8 @@ def test_an_aligned_axle_slides_into_the_hanger_and_ends_at_its_mate_pose(sim: S
     wc = sim.workcell
     hanger, axle = _hanger_in_vise(sim)
     left = wc.robot("robot_left")
-    near_end = np.eye(4)
-    near_end[2, 3] = 0.125  # grip the axle near its trailing end: the middle goes into the bore
-    grasp_rel = Pose.from_matrix(near_end @ wc.grasp_pose(axle, "all_purpose_gripper").matrix())
+    grasp_rel = wc.grasp_pose(axle, "all_purpose_gripper")  # near its trailing end: the middle goes in
+    assert grasp_rel.position[2] > 0.1
     grasp = _at(wc.frame(f"slot:{axle}"), grasp_rel)
     left.move_to(_up(grasp, 0.1))
     left.move_linear(grasp)

@@ -302,7 +302,10 @@ def test_a_rollback_under_parallel_uses_no_reply_fetched_before_it(
     redo = next(n for n, (step, told) in enumerate(model.requests) if told)  # s05 written again
     assert model.requests[redo][0] == "s05"
     blocked = next(s for s in record.steps if s.position > 4 and any(not a.passed for a in s.attempts))
-    before = {n: step for n, (step, _) in enumerate(model.requests[:redo])}
+    # requests that arrived before the blocked step's second attempt was asked for were surely sent
+    # before the rollback (later ones may come from either side of it: the pool sends them at once)
+    second = [n for n, (step, _) in enumerate(model.requests) if step == blocked.subtask.id][1]
+    before = {n: step for n, (step, _) in enumerate(model.requests[:second])}
     dropped = {
         n for n, step in before.items() if step is not None and _position(record, step) > blocked.position
     }
