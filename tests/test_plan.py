@@ -128,3 +128,50 @@ def test_a_part_put_in_after_a_part_in_its_insertion_path_is_reported(layout) ->
 
 def _put(plan: list[Subtask], part: str) -> str:
     return next(s.id for s in plan if s.part == part and s.behavior == Behavior.INSERT)
+
+
+def test_a_part_put_twice_is_named_at_its_second_put(layout) -> None:  # type: ignore[no-untyped-def]
+    plan = _sound_plan(layout)
+    k = next(i for i, s in enumerate(plan) if s.behavior == Behavior.INSERT)
+    first, part = plan[k], str(plan[k].part)
+    again = first.model_copy(update={"id": "s99"})
+    name = layout.assembly.part(part).description or layout.assembly.part(part).name
+    problems = [f.message for f in verify_plan([*plan, again], layout.assembly, layout.config)]
+    assert f"s99 (Insert): {name} ({part}) is assembled again (first in {first.id})" in problems
+
+
+def test_a_fasten_after_its_insert_is_not_assembling_again(layout) -> None:  # type: ignore[no-untyped-def]
+    plan = _sound_plan(layout)
+    k = next(i for i, s in enumerate(plan) if s.behavior == Behavior.FASTEN)
+    started = plan[k].model_copy(update={"behavior": Behavior.INSERT})
+    run_down = plan[k].model_copy(update={"id": "s99"})
+    assert _problems(layout, [*plan[:k], started, run_down, *plan[k + 1 :]]) == ""
+    host = next(p.id for p in layout.assembly.parts if p.id not in (run_down.host, run_down.part))
+    other_host = run_down.model_copy(update={"host": host})
+    assert "is assembled again" in _problems(layout, [*plan[:k], started, other_host, *plan[k + 1 :]])
+
+
+def test_the_base_part_is_in_place_when_clamped_or_placed(layout) -> None:  # type: ignore[no-untyped-def]
+    """A plan that clamps the base part needs no Place of it; one that does neither misses it."""
+    plan = _sound_plan(layout)
+    base = layout.assembly.base_part
+    name = layout.assembly.part(base).description or layout.assembly.part(base).name
+    no_place = [s for s in plan if not (s.behavior == Behavior.PLACE and s.part == base)]
+    no_place = [s for s in no_place if not (s.behavior == Behavior.PICK and s.part == base)]
+    assert _problems(layout, no_place) == ""
+    neither = [s for s in no_place if s.behavior != Behavior.CLAMP]
+    assert f"{name} ({base}) is never placed, inserted or fastened" in _problems(layout, neither)
+
+
+def test_two_robots_may_each_hold_a_part(layout) -> None:  # type: ignore[no-untyped-def]
+    """Holding is per robot: the other robot's pick in between is no double pick."""
+    plan = _sound_plan(layout)
+    k = next(
+        i for i, s in enumerate(plan) if s.behavior == Behavior.PICK and s.robot == "robot_left" and i > 3
+    )
+    other = next(
+        i for i, s in enumerate(plan) if i > k and s.behavior == Behavior.PICK and s.robot == "robot_right"
+    )
+    reordered = [*plan[:k], plan[other], *[s for i, s in enumerate(plan[k:], start=k) if i != other]]
+    messages = _problems(layout, reordered)
+    assert "while still holding" not in messages

@@ -124,3 +124,66 @@ def test_lint_findings_are_warnings_not_errors() -> None:
     report = static_check(GOOD + "\nimport math\n")
     assert report.ok
     assert any(f.rule == "lint:F401" and f.severity == "warning" for f in report.findings)
+
+
+def test_the_first_error_is_fed_back_with_how_many_more() -> None:
+    source = "import os\nimport socket\n\ndef main(workcell):\n    open('x')\n"
+    report = static_check(source, lint=False)
+    failure = report.failure(source)
+    assert failure is not None and (failure.kind, failure.line) == ("ForbiddenImport", 1)
+    assert failure.message.endswith("(2 more problems)")
+    one = "import os\n\ndef main(workcell):\n    pass\n"
+    only = static_check(one, lint=False).failure(one)
+    assert only is not None and "more problems" not in only.message
+    assert static_check(GOOD, lint=False).failure(GOOD) is None
+
+
+def test_errors_come_before_warnings_and_by_line() -> None:
+    source = "import math\nimport os\n\ndef main(workcell):\n    eval('1')\n"
+    report = static_check(source)
+    assert [(f.rule, f.line) for f in report.findings if f.severity == "error"] == [
+        ("ForbiddenImport", 2),
+        ("ForbiddenCall", 5),
+    ]
+    severities = [f.severity for f in report.findings]
+    assert severities == sorted(severities, key=lambda s: s != "error") and "warning" in severities
+
+
+def test_lint_false_runs_no_linter() -> None:
+    report = static_check(GOOD + "\nimport math\n", lint=False)
+    assert report.ok and report.findings == []
+
+
+@pytest.mark.parametrize(
+    ("source", "name"),
+    [
+        ("from . import secrets\n\ndef main(workcell):\n    pass\n", "."),
+        ("from ..runner import host\n\ndef main(workcell):\n    pass\n", ".."),
+        ("import numpyx\n\ndef main(workcell):\n    pass\n", "numpyx"),
+        ("from roboasm.apix import Pose\n\ndef main(workcell):\n    pass\n", "roboasm.apix"),
+    ],
+)
+def test_relative_and_look_alike_imports_are_refused(source: str, name: str) -> None:
+    failure = static_check(source, lint=False).failure(source)
+    assert failure is not None and failure.kind == "ForbiddenImport"
+    assert failure.message.startswith(f"import of {name!r} is not allowed")
+
+
+def test_allowed_imports_and_their_submodules_pass() -> None:
+    source = "import numpy.linalg\nfrom roboasm.api.types import Pose\nimport math\n\n"
+    source += "def main(workcell):\n    pass\n"
+    assert static_check(source, lint=False).ok
+
+
+@pytest.mark.parametrize(
+    "body", ["errors.append(str(exc))", "robot.home()", "x = 1", "print('x')\n            robot.home()"]
+)
+def test_an_error_handled_by_doing_something_is_allowed(body: str) -> None:
+    source = SWALLOWED.replace("except MotionError:", "except MotionError as exc:").format(body=body)
+    source = source.replace("    robot = ", "    errors = []\n    robot = ")
+    assert static_check(source, lint=False).ok, static_check(source, lint=False).findings
+
+
+def test_an_except_around_no_call_may_pass() -> None:
+    source = "def main(workcell):\n    try:\n        x = 1\n    except ValueError:\n        pass\n"
+    assert static_check(source, lint=False).ok
