@@ -165,6 +165,37 @@ def test_a_round_part_turned_about_its_axis_still_passes(pulley: Run) -> None:
     _verdict(subtask, before, pulley.sim, pulley.logs["s11"], None, "")
 
 
+def test_a_hex_nut_is_round_enough_to_turn_about_its_axis(pulley: Run) -> None:
+    """Across flats and across corners differ by 15 % (within the symmetry ratio): turned about its
+    bolt a nut still sits as designed, as a wrench leaves it."""
+    subtask, before = pulley.at("s30")
+    _turn(pulley.sim, "part_06", _insertion_axis(pulley.sim, subtask), 20 * ANGLE_TOL_DEG)
+    _verdict(subtask, before, pulley.sim, pulley.logs["s30"], None, "")
+
+
+def test_a_square_part_turned_far_reports_its_whole_angle(truck: Run) -> None:
+    """Past 90 degrees the angle is still measured, not cut short."""
+    subtask, before = truck.at("s10")
+    _turn(truck.sim, "part_01", _insertion_axis(truck.sim, subtask), 120.0)
+    _verdict(subtask, before, truck.sim, truck.logs["s10"], "InsertNotDone", "turned 120.0 degrees")
+
+
+def test_a_step_without_a_direction_is_judged_along_minus_z(pulley: Run) -> None:
+    """A hand-written sequence may give no direction: a part then goes in straight down."""
+    subtask, before = pulley.at("s11")
+    handler = pulley.sim.handler
+    step = handler.step["part_02"]
+    assert step.direction == (0.0, 0.0, -1.0)
+    handler.step["part_02"] = step.model_copy(update={"direction": None})
+    try:
+        _shift(pulley.sim, "part_02", 1.5 * POSITION_TOL * np.array([0.0, 0.0, 1.0]))
+        _verdict(
+            subtask, before, pulley.sim, pulley.logs["s11"], "InsertNotDone", "1.5 mm short of its design"
+        )
+    finally:
+        handler.step["part_02"] = step
+
+
 def test_a_nut_run_down_by_an_earlier_subtask_fails_its_fasten(pulley: Run) -> None:
     """The nut reached its seat before this Fasten (say, during the Move): this subtask did not fasten it."""
     subtask, _ = pulley.at("s30")

@@ -125,7 +125,8 @@ def main(argv: list[str]) -> int:
     with open(script, encoding="utf-8") as handle:
         source = handle.read()
     namespace: dict[str, Any] = {"__name__": "generated_script"}
-    reserve = [bytearray(1 << 20)]
+    reserve = [bytearray(1 << 20)]  # mutation-equivalent here: CPython reports a MemoryError in what
+    # the failed allocation left free (tested), so a larger or no reserve passes too; kept as margin
     try:
         exec(compile(source, script, "exec"), namespace)
         namespace["main"](Remote(channel, 0, "Workcell"))

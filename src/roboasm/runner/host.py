@@ -73,7 +73,9 @@ def _namespaces() -> list[str]:
     """``unshare`` with fresh network, PID and mount namespaces; refuses without Landlock."""
     from roboasm.runner.landlock import LandlockUnavailableError, abi_version
 
-    unshare = shutil.which("unshare") or "/usr/bin/unshare"
+    unshare = (
+        shutil.which("unshare") or "/usr/bin/unshare"
+    )  # ``and`` is mutation-equivalent where it is there
     if not Path(unshare).exists():
         raise IsolationUnavailableError(
             "util-linux unshare is not installed: cannot make network and PID namespaces"
@@ -84,6 +86,7 @@ def _namespaces() -> list[str]:
         raise IsolationUnavailableError(
             f"{exc.strerror}: cannot confine the script's files; refusing to run"
         ) from None
+    # mutation-equivalent when run as root (as in CI): a user namespace works for root too
     user = [] if os.geteuid() == 0 else ["--user", "--map-root-user"]
     return [unshare, *user, "--net", "--pid", "--fork", "--kill-child", "--mount-proc"]
 

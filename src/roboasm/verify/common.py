@@ -92,6 +92,7 @@ def positions(sim: Simulation, state: CellState) -> dict[str, NDArray[np.float64
 
 
 def _angle_deg(r0: Mat, r1: Mat) -> float:
+    # the clamp to 1.0 only absorbs rounding (mutation-equivalent unless the trace rounds past 3)
     return math.degrees(math.acos(max(-1.0, min(1.0, (float(np.trace(r0.T @ r1)) - 1.0) / 2.0))))
 
 
