@@ -24,7 +24,8 @@ wording: comparisons swapped (``<``/``<=``, ``>``/``>=``, ``==``/``!=``, ``is``/
 ``in``/``not in``), ``and``/``or`` swapped, ``not`` removed, numeric constants changed (``x -> x*10``
 and ``x -> 0``, ``0 -> 1``; not in subscripts, which only index arrays), ``return None`` put first in
 every function annotated to return ``... | None``, and every ``if`` condition (statement or
-expression) forced to True and to False. ``assert`` statements (type narrowing) are left alone.
+expression) forced to True and to False, but for ``if TYPE_CHECKING:`` (type-only imports).
+``assert`` statements (type narrowing) are left alone.
 
 Each mutant is written over the real source file (so that a sandboxed child started with
 ``python -I`` from the installed tree runs it too), with a fresh mtime and no stale bytecode, the
@@ -172,9 +173,14 @@ def _sites(tree: ast.AST) -> Iterator[tuple[int, ast.AST, str, str]]:
                 yield index, node, "number", "0"
         elif isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef) and _returns_optional(node):
             yield index, node, "return_none", ""
-        elif isinstance(node, ast.If | ast.IfExp):
+        elif isinstance(node, ast.If | ast.IfExp) and not _type_checking(node):
             yield index, node, "if", "True"
             yield index, node, "if", "False"
+
+
+def _type_checking(node: ast.If | ast.IfExp) -> bool:
+    """``if TYPE_CHECKING:`` guards imports for the type checker only: its mutants are equivalent."""
+    return isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING"
 
 
 def _replace(parents: dict[ast.AST, ast.AST], old: ast.AST, new: ast.AST) -> None:

@@ -196,6 +196,19 @@ def test_a_step_without_a_direction_is_judged_along_minus_z(pulley: Run) -> None
         handler.step["part_02"] = step
 
 
+def test_a_part_seated_by_an_earlier_subtask_fails_its_insert(pulley: Run) -> None:
+    """The shaft reached its seat before this Insert: this subtask did not insert it."""
+    subtask, _ = pulley.at("s11")
+    _verdict(
+        subtask,
+        pulley.after["s11"],
+        pulley.sim,
+        [],
+        "InsertNotDone",
+        "Shaft (part_02) is at its seat but was not inserted by insert() in this subtask",
+    )
+
+
 def test_a_nut_run_down_by_an_earlier_subtask_fails_its_fasten(pulley: Run) -> None:
     """The nut reached its seat before this Fasten (say, during the Move): this subtask did not fasten it."""
     subtask, _ = pulley.at("s30")
