@@ -36,8 +36,7 @@ def check(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Fai
     held = in_hand(sim, subtask.robot)
     if held is not None:
         return fail(subtask, f"{subtask.robot} still holds {name_of(sim, held)}")
-    if subtask.part is None:
-        return None
+    assert subtask.part is not None, "a Release needs its part"
     shift = float(
         np.linalg.norm(sim.cell.part_pose(subtask.part)[:3, 3] - positions(sim, before)[subtask.part])
     )
@@ -53,7 +52,7 @@ def check(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Fai
 SPEC = BehaviorSpec(
     Behavior.RELEASE,
     summary='open the gripper, let go of the part and back away ("robot", "part")',
-    needs=("robot",),
+    needs=("robot", "part"),
     check=check,
     template="release.py.j2",
     plan=plan,
