@@ -36,16 +36,16 @@ def check(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Fai
     assert subtask.robot is not None and subtask.target is not None
     target = sim.frame(subtask.target).matrix()
     held = held_by(sim, subtask.robot)
-    carried = held is not None and held == subtask.part
+    carried = held if held == subtask.part else None
     here = (
-        sim.cell.part_pose(held)
-        if carried and held is not None
+        sim.cell.part_pose(carried)
+        if carried is not None
         else sim.cell.flange(subtask.robot) @ sim.flange_to_tcp(subtask.robot)
     )
     distance = float(np.linalg.norm(here[:3, 3] - target[:3, 3]))
     if distance <= POSITION_TOL:
         return None
-    who = name_of(sim, held) if carried else f"the TCP of {subtask.robot}"
+    who = name_of(sim, carried) if carried is not None else f"the TCP of {subtask.robot}"
     return fail(
         subtask,
         f"{who} is {distance * 1e3:.1f} mm from {subtask.target}",
