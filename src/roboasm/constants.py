@@ -41,5 +41,5 @@ END_MARGIN = 0.008
 little, so the fingers do not overhang the end."""
 NEAR = 0.25
 """Robots this much farther (m, in the table plane) from a tool's rack slot than the closest still
-count as near it: a quarter of the 1.1 m between the two bases of the default cell, so a slot at
+count as near it: under a quarter of the 1.1 m between the two bases of the default cell, so a slot at
 the middle of the rack is near both robots and one at either end only near its own."""

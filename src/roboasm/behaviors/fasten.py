@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING
 
 from roboasm.behaviors.insert import seated_by
 from roboasm.behaviors.place import still_held
-from roboasm.behaviors.spec import BehaviorSpec, Planned, planned, what
+from roboasm.behaviors.spec import BehaviorSpec, Planned, part_step
 from roboasm.types import Behavior, Subtask
 from roboasm.verify.common import seat_failure
 
@@ -22,13 +22,7 @@ __all__ = ["SPEC"]
 def plan(step: Planned) -> Subtask:
     """Onto the host the assembly sequence gives: started by pushing, run down by turning."""
     assert step.part is not None
-    return planned(
-        Behavior.FASTEN,
-        f"{step.robot} fastens {what(step.part)} on {step.part.host}",
-        robot=step.robot,
-        part=step.part.id,
-        host=step.part.host,
-    )
+    return part_step(Behavior.FASTEN, step, "{robot} fastens {what} on {host}", host=step.part.host)
 
 
 def check(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from roboasm.behaviors.place import still_held
-from roboasm.behaviors.spec import BehaviorSpec, Planned, planned, what
+from roboasm.behaviors.spec import BehaviorSpec, Planned, part_step
 from roboasm.types import Behavior, Subtask
 from roboasm.verify.common import fail, name_of, seat_failure
 
@@ -21,13 +21,7 @@ __all__ = ["SPEC", "seated_by"]
 def plan(step: Planned) -> Subtask:
     """Onto the host the assembly sequence gives."""
     assert step.part is not None
-    return planned(
-        Behavior.INSERT,
-        f"{step.robot} inserts {what(step.part)} on {step.part.host}",
-        robot=step.robot,
-        part=step.part.id,
-        host=step.part.host,
-    )
+    return part_step(Behavior.INSERT, step, "{robot} inserts {what} on {host}", host=step.part.host)
 
 
 def seated_by(subtask: Subtask, sim: Simulation, log: Log, commands: tuple[str, ...]) -> Failure | None:

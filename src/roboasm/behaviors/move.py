@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from roboasm.behaviors.spec import BehaviorSpec, Planned, planned, what
+from roboasm.behaviors.spec import BehaviorSpec, Planned, part_step
 from roboasm.types import Behavior, Subtask
 from roboasm.verify.common import POSITION_TOL, fail, held_by, name_of
 
@@ -22,13 +22,8 @@ __all__ = ["SPEC"]
 def plan(step: Planned) -> Subtask:
     """The held part to its approach frame, backed off its place on its host."""
     assert step.part is not None
-    return planned(
-        Behavior.MOVE,
-        f"{step.robot} brings {what(step.part)} to its approach pose",
-        robot=step.robot,
-        part=step.part.id,
-        target=f"approach:{step.part.id}",
-    )
+    target = f"approach:{step.part.id}"
+    return part_step(Behavior.MOVE, step, "{robot} brings {what} to its approach pose", target=target)
 
 
 def check(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from roboasm.behaviors.spec import BehaviorSpec, Planned, planned, what
+from roboasm.behaviors.spec import BehaviorSpec, Planned, part_step
 from roboasm.types import Behavior, Subtask
 from roboasm.verify.common import fail, held_by, name_of
 
@@ -20,11 +20,10 @@ __all__ = ["SPEC"]
 def plan(step: Planned) -> Subtask:
     """From the part's slot, with the tool chosen for it."""
     assert step.part is not None and step.tool is not None
-    return planned(
+    return part_step(
         Behavior.PICK,
-        f"{step.robot} picks {what(step.part)} from its slot",
-        robot=step.robot,
-        part=step.part.id,
+        step,
+        "{robot} picks {what} from its slot",
         tool=step.tool.name,
         target=f"slot:{step.part.id}",
     )

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from roboasm.behaviors.spec import BehaviorSpec, Planned, planned, what
+from roboasm.behaviors.spec import BehaviorSpec, Planned, part_step
 from roboasm.types import Behavior, Subtask
 from roboasm.verify.common import fail, in_hand, name_of, seat_failure
 
@@ -19,14 +19,7 @@ __all__ = ["SPEC", "still_held"]
 
 def plan(step: Planned) -> Subtask:
     """The base part into the vise."""
-    assert step.part is not None
-    return planned(
-        Behavior.PLACE,
-        f"{step.robot} places {what(step.part)} in the vise",
-        robot=step.robot,
-        part=step.part.id,
-        target="vise",
-    )
+    return part_step(Behavior.PLACE, step, "{robot} places {what} in the vise", target="vise")
 
 
 def still_held(subtask: Subtask, sim: Simulation) -> Failure | None:

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from roboasm.behaviors.spec import BehaviorSpec, Planned, planned, what
+from roboasm.behaviors.spec import BehaviorSpec, Planned, part_step
 from roboasm.constants import REST_GAP
 from roboasm.types import Behavior, Subtask
 from roboasm.verify.common import POSITION_TOL, fail, in_hand, name_of, positions
@@ -22,13 +22,7 @@ __all__ = ["SPEC"]
 
 def plan(step: Planned) -> Subtask:
     """After the part is at its place."""
-    assert step.part is not None
-    return planned(
-        Behavior.RELEASE,
-        f"{step.robot} releases {what(step.part)} and backs away",
-        robot=step.robot,
-        part=step.part.id,
-    )
+    return part_step(Behavior.RELEASE, step, "{robot} releases {what} and backs away")
 
 
 def check(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:

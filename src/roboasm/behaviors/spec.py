@@ -18,7 +18,7 @@ if TYPE_CHECKING:
     Check = Callable[[Subtask, CellState, Simulation, Log], Failure | None]
     """A postcondition: None if the subtask happened (state before, simulation after, its log)."""
 
-__all__ = ["BehaviorSpec", "Planned", "planned", "what"]
+__all__ = ["BehaviorSpec", "Planned", "part_step", "planned", "what"]
 
 
 @dataclass(frozen=True)
@@ -62,6 +62,14 @@ class BehaviorSpec:
 def planned(behavior: Behavior, description: str, **fields: Any) -> Subtask:
     """A planned subtask, numbered ``s00`` until the plan numbers it (fields None are left out)."""
     return Subtask(id="s00", behavior=behavior, description=description, **fields)
+
+
+def part_step(label: Behavior, step: Planned, text: str, **fields: Any) -> Subtask:
+    """A planned step of ``step.robot`` on ``step.part``: ``text`` with ``{robot}``, ``{what}`` (the
+    part as people read it) and ``{host}`` filled in."""
+    assert step.part is not None, "a part step is planned with its part"
+    description = text.format(robot=step.robot, what=what(step.part), host=step.part.host)
+    return planned(label, description, robot=step.robot, part=step.part.id, **fields)
 
 
 def what(part: PartFact | None) -> str:
