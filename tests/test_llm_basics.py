@@ -306,7 +306,7 @@ def test_a_left_over_reply_is_not_taken_for_a_new_request(tmp_path: Path) -> Non
 
 def test_a_reply_written_in_place_in_two_chunks_is_read_whole(tmp_path: Path) -> None:
     folder = tmp_path / "x"
-    exchange = FileExchange(folder, timeout=10, poll=0.02, settle=1.0)
+    exchange = FileExchange(folder, timeout=20, poll=0.02, settle=3.0)  # 10x the writer's pause: loaded CI
     whole = "```python\ndef main(workcell):\n    workcell.home()\n```\n"
 
     def slow_writer() -> None:

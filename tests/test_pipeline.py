@@ -184,10 +184,7 @@ def main(workcell: Workcell) -> None:
     arm = workcell.robot({robot!r})
     arm.gripper.release()
     arm.move_linear(Pose.from_matrix(arm.tcp_pose().matrix() @ Pose(position=(0.0, 0.0, -0.1)).matrix()))
-    arm.home()
-    joints = list(arm.joints())
-    joints[0] += {turn}  # leaves the robot turned over the work area
-    arm.move_joints(joints)
+    # and stays there, over the vise: no way around it reaches the work
 """
 
 
@@ -196,8 +193,8 @@ class _Model:
 
     Every script it writes starts with ``# request N`` (N counts its requests from 0), and
     :attr:`requests` says, per N, which subtask was asked for (None: the plan) and whether the
-    rollback note was in the question. With ``blocking``, s05's Release leaves its robot turned over
-    the work area until it is told it was in the way. With ``gather``, the first ``gather`` script
+    rollback note was in the question. With ``blocking``, s05's Release leaves its robot over the
+    vise until it is told it was in the way. With ``gather``, the first ``gather`` script
     requests are each held until that many are in flight at once (:attr:`gathered` says if they were).
     """
 
@@ -224,7 +221,7 @@ class _Model:
             assert self.server is not None
             self.gathered[slot] = self.server.gather(self.gather, timeout=GATHER_WAIT)
         if self.blocking and subtask and subtask["id"] == "s05" and "in the way" not in task:
-            text = f"```python\n{BLOCKING_RELEASE.format(robot=subtask['robot'], turn=-1.2)}```"
+            text = f"```python\n{BLOCKING_RELEASE.format(robot=subtask['robot'])}```"
         else:
             cut = next(k for k, m in enumerate(messages) if m.content == task) if task else len(messages)
             text = BuiltinPlanner().complete(messages[: cut + 1]).text  # ignores feedback: never parks
@@ -272,7 +269,7 @@ def test_the_call_limit_holds_with_replies_prefetched(
 def test_a_subtask_blocked_by_an_earlier_one_rolls_back(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """An early Release leaves its robot over the work; the other robot's next motion fails; the Release
+    """An early Release leaves its robot over the vise; the other robot's next motion fails; the Release
     is written again (told why) and the rest follows."""
 
     monkeypatch.setenv("OPENAI_API_KEY", "test-key")

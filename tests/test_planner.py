@@ -123,6 +123,8 @@ def test_feedback_changes_the_next_script_by_kind_and_fields_not_words(layout: L
         "run", "CollisionError", "", fields={**bodies, "body_b": "table", "kind": "robot-table"}
     )
     assert "_clear_the_others(workcell)" not in _after(first, with_table)
+    no_way = Failure("run", "PlanningError", "", fields={**bodies, "body_b": "tool/x", "kind": "robot-tool"})
+    assert "_clear_the_others(workcell)" in _after(first, no_way)
 
 
 def test_a_prompt_without_facts_is_refused() -> None:

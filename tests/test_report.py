@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+from roboasm.api.types import Via
 from roboasm.export.pictures import INITIAL, PictureError, render_steps
 from roboasm.export.report import BUILTIN_SENTENCE, ReportPaths, write_report
 from roboasm.pipeline.records import RunRecord
@@ -214,3 +215,22 @@ def test_scripts_with_fences_and_pipes_stay_in_their_blocks(verified: RunRecord,
     text = write_report(odd, tmp_path).markdown.read_text(encoding="utf-8")
     assert f"````python\n{script}````" in text
     assert "a \\| b &lt;c&gt;" in text
+
+
+def test_planned_moves_are_named_with_their_via_points(verified: RunRecord, tmp_path: Path) -> None:
+    step = next(s for s in verified.steps if any(e.joint_path for e in s.log))
+    moving = next(e for e in step.log if e.joint_path)
+    corners = [Via(joints=tuple(moving.joint_path[0]), blend=0.05)] * 2
+    planned = [e.model_copy(update={"via": corners}) if e is moving else e for e in step.log]
+    odd = verified.model_copy(
+        update={"steps": [step.model_copy(update={"log": planned})], "plan": [step.subtask]}
+    )
+    text = write_report(odd, tmp_path).markdown.read_text(encoding="utf-8")
+    assert f"planned around obstacles: {moving.command} through 2 via points" in text
+    unplanned = odd.model_copy(
+        update={
+            "steps": [step.model_copy(update={"log": [e.model_copy(update={"via": []}) for e in step.log]})]
+        }
+    )
+    plain = write_report(unplanned, tmp_path / "plain").markdown.read_text(encoding="utf-8")
+    assert "planned around obstacles" not in plain

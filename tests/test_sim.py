@@ -10,6 +10,7 @@ from roboasm.api import (
     JointLimitError,
     MotionException,
     NameNotFoundError,
+    PlanningError,
     SingularityError,
     ToolError,
     UnreachableError,
@@ -102,7 +103,7 @@ def test_the_papers_debugging_scenario_raises_unreachable_for_far_offsets(sim: S
     robot = sim.workcell.robot("robot_right")
     rng = np.random.default_rng(0)
     home = robot.tcp_pose()
-    outcomes = {"ok": 0, "unreachable": 0, "collision": 0, "other": 0}
+    outcomes = {"ok": 0, "unreachable": 0, "collision": 0, "no path": 0}
     for _ in range(100):
         offset = rng.uniform(-1.5, 1.5, size=3)
         target = Pose(position=np.add(home.position, offset).tolist(), quaternion=home.quaternion)
@@ -114,17 +115,19 @@ def test_the_papers_debugging_scenario_raises_unreachable_for_far_offsets(sim: S
             outcomes["unreachable"] += 1
         except CollisionError:
             outcomes["collision"] += 1
+        except PlanningError:
+            outcomes["no path"] += 1
     assert outcomes["unreachable"] >= 20 and outcomes["ok"] >= 1
     unreachable = [e for e in sim.log if e.error and e.error.startswith("UnreachableError")]
     assert len(unreachable) == outcomes["unreachable"]
 
 
-def test_reaching_across_the_other_robot_is_a_robot_robot_collision(sim: Simulation) -> None:
-    """The kingpin gripper hangs at robot_left's end of the rack: robot_right would hit robot_left."""
-    with pytest.raises(CollisionError) as info:
-        sim.workcell.robot("robot_right").pick_tool("kingpin_gripper")
-    assert info.value.kind == "robot-robot"
-    assert sim.cell.state.tools["kingpin_gripper"].robot is None
+def test_reaching_across_the_other_robot_plans_around_it(sim: Simulation) -> None:
+    """The kingpin gripper hangs at robot_left's end of the rack: robot_right's straight approach
+    would hit robot_left, so its approach is planned (via points are logged only for planned moves)."""
+    sim.workcell.robot("robot_right").pick_tool("kingpin_gripper")
+    assert sim.log[-1].result == "ok" and sim.log[-1].via
+    assert sim.cell.state.tools["kingpin_gripper"].robot == "robot_right"
 
 
 def test_tool_change_round_trip(sim: Simulation) -> None:

@@ -115,6 +115,11 @@ def _check_entry(
 ) -> None:
     path = np.array(entry.joint_path)
     kinds = [s.kind for s in got]
+    vias = [np.array(v.joints) for v in entry.via]
+    for s, via, blend in zip(got, vias, [v.blend for v in entry.via], strict=False):
+        assert s.kind == "movej" and _matches(program, s, via, tcps[s.line]) and s.r == blend, entry
+    got = got[len(vias) :]
+    kinds = kinds[len(vias) :]
     if entry.command in JOINT_COMMANDS | LINEAR_COMMANDS:
         assert kinds == ["movej" if entry.command in JOINT_COMMANDS else "movel"], entry
         assert _matches(program, got[0], path[-1], tcps[got[0].line]), entry

@@ -88,9 +88,10 @@ class Gripper(Protocol):
         ...
 
     def move_cartesian(self, pose: Pose) -> None:
-        """Move the tool centre point (TCP) to ``pose`` with a joint-interpolated motion.
+        """Move the tool centre point (TCP) to ``pose`` by a planned joint move, as :meth:`Robot.move_to`.
 
-        Raises UnreachableError ("unreachable position"), JointLimitError or CollisionError.
+        Raises UnreachableError ("unreachable position"), JointLimitError, CollisionError (the
+        target itself collides) or PlanningError (no path found).
         """
         ...
 
@@ -118,27 +119,52 @@ class Robot(Protocol):
         ...
 
     def move_joints(self, joints: Sequence[float]) -> None:
-        """Move to six joint angles (rad) along a straight line in joint space, checked for collisions."""
+        """Move to six joint angles (rad) along one straight line in joint space, checked for collisions.
+
+        Never plans: if that line collides, CollisionError says where (``fraction`` along it).
+        """
         ...
 
     def move_to(self, pose: Pose) -> None:
-        """Move the TCP to ``pose`` by a joint move, on the nearest IK solution free of collisions there."""
+        """Move the TCP to ``pose`` by a joint move that finds its way around obstacles.
+
+        The arm ends on the IK solution nearest its current joints that is collision-free at the
+        target. If the straight joint move there would hit something (the other robot, its tool, a
+        fixture, the parts in place), a collision-free joint path is planned (OMPL's RRTConnect,
+        deterministic) and run instead; its corners are logged as via points. The motion's path
+        is unknown in advance: for a straight approach to a part or slot, end with
+        :meth:`move_linear`. Raises UnreachableError, CollisionError with ``at_target`` set when
+        every IK solution collides at the target itself (the pair and depth there), PlanningError
+        when no path is found within the cell's planning budget.
+        """
         ...
 
     def move_linear(self, pose: Pose) -> None:
-        """Move the TCP to ``pose`` along a straight line with constant orientation change."""
+        """Move the TCP to ``pose`` along a straight line with constant orientation change.
+
+        Never plans: if the line collides, CollisionError says where.
+        """
         ...
 
     def home(self) -> None:
-        """Move to the robot's home joints (frame ``home:<robot>``)."""
+        """Move to the robot's home joints (frame ``home:<robot>``), planned around obstacles as
+        :meth:`move_to` when the straight joint move would collide."""
         ...
 
     def pick_tool(self, tool: str) -> Gripper:
-        """Fetch ``tool`` from its rack slot and mount it; the current tool must be returned first."""
+        """Fetch ``tool`` from its rack slot and mount it; the current tool must be returned first.
+
+        The way to the front of the slot is planned as :meth:`move_to`; the slide in and out is
+        straight (80 mm, from the front of the slot).
+        """
         ...
 
     def return_tool(self) -> None:
-        """Put the mounted tool back into its rack slot. It must not hold a part."""
+        """Put the mounted tool back into its rack slot. It must not hold a part.
+
+        The way to the front of the slot is planned as :meth:`move_to`; the slide in and out is
+        straight.
+        """
         ...
 
     def insert(self, host: str, distance: float | None = None) -> None:

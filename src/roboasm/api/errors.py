@@ -24,6 +24,7 @@ __all__ = [
     "MotionError",
     "MotionException",
     "NameNotFoundError",
+    "PlanningError",
     "SingularityError",
     "ToolError",
     "UnreachableError",
@@ -115,8 +116,9 @@ class CollisionError(MotionError):
 
     ``kind`` is e.g. ``robot-table``, ``robot-robot``, ``held part-fixture``; ``fraction`` is how
     far along the motion (0..1) the first collision occurs; ``joints`` the robot's joints there;
-    ``robot`` the robot that moved. Body names start with their owner: ``robot_left/forearm``,
-    ``tool/<tool>``, ``part/<part id>``, ``table``, ``rack``, ``vise``.
+    ``robot`` the robot that moved; ``at_target`` is True when the target pose itself collides
+    (a planned move found no free arm configuration there). Body names start with their owner:
+    ``robot_left/forearm``, ``tool/<tool>``, ``part/<part id>``, ``table``, ``rack``, ``vise``.
     """
 
     def __init__(
@@ -129,12 +131,38 @@ class CollisionError(MotionError):
         *,
         joints: Sequence[float] = (),
         robot: str = "",
+        at_target: bool = False,
     ) -> None:
         self.body_a, self.body_b, self.kind, self.depth = body_a, body_b, kind, depth
-        self.fraction, self.joints, self.robot = fraction, tuple(joints), robot
+        self.fraction, self.joints, self.robot, self.at_target = fraction, tuple(joints), robot, at_target
+        where = (
+            "at the target itself, on every arm configuration that reaches it: no path can help"
+            if at_target
+            else f"{fraction * 100:.0f}% along the motion"
+        )
         super().__init__(
-            f"collision ({kind}) between {body_a!r} and {body_b!r}, {depth * 1e3:.1f} mm deep, "
-            f"{fraction * 100:.0f}% along the motion"
+            f"collision ({kind}) between {body_a!r} and {body_b!r}, {depth * 1e3:.1f} mm deep, {where}"
+        )
+
+
+class PlanningError(MotionError):
+    """No collision-free path to a free target was found within the planning budget; nothing moved.
+
+    ``budget`` and ``states`` are collision checks allowed and spent; ``body_a``/``body_b``,
+    ``kind`` (as in :class:`CollisionError`) and ``depth`` are the contact that blocked the checked
+    state nearest the target, ``goal`` the target joints.
+    """
+
+    def __init__(
+        self, robot: str, budget: int, states: int, block: tuple[str, str, str, float], goal: Sequence[float]
+    ) -> None:
+        self.robot, self.budget, self.states, self.goal = robot, budget, states, tuple(goal)
+        self.body_a, self.body_b, self.kind, self.depth = block
+        super().__init__(
+            f"no collision-free path for {robot} to its target (which is itself free): "
+            f"{states} of {budget} planning states tried; nearest the target the way is blocked by "
+            f"{self.body_a!r} and {self.body_b!r} ({self.depth * 1e3:.1f} mm deep): move that out of "
+            "the way first, or go through a via point clear of it"
         )
 
 

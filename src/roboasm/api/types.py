@@ -11,7 +11,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from roboasm.types import PartId, Pose
 
-__all__ = ["Detection", "Joints", "LogEntry", "PartInfo", "ToolInfo"]
+__all__ = ["Detection", "Joints", "LogEntry", "PartInfo", "ToolInfo", "Via"]
 
 Joints = tuple[float, float, float, float, float, float]
 """Six joint angles in radians: base, shoulder, elbow, wrist 1, wrist 2, wrist 3."""
@@ -59,6 +59,13 @@ class Detection(_Frozen):
     confidence: float = Field(ge=0, le=1)
 
 
+class Via(_Frozen):
+    """A corner of a planned joint path: the joints there and the blend radius (m) checked free."""
+
+    joints: tuple[float, ...]
+    blend: float = Field(default=0.0, ge=0, description="0: the arm stops at the via point.")
+
+
 class LogEntry(_Frozen):
     """One command in the motion log: verification, reports and export read it."""
 
@@ -67,6 +74,11 @@ class LogEntry(_Frozen):
     command: str
     args: dict[str, str] = Field(default_factory=dict)
     joint_path: list[tuple[float, ...]] = Field(default_factory=list, description="Waypoints actually run.")
+    via: list[Via] = Field(
+        default_factory=list,
+        description="The corners of a planned joint move (around an obstacle), in order; empty when the "
+        "move was one straight joint (or TCP) line.",
+    )
     result: Literal["ok", "error"]
     error: str | None = None
     effects: dict[str, str] = Field(

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import quote
 
+from roboasm.api.types import LogEntry
 from roboasm.llm.pricing import price_of
 from roboasm.pipeline.records import AttemptRecord, RunRecord, StepRecord
 from roboasm.planner import NOTICE
@@ -209,12 +210,21 @@ def _step_view(
         "status": _status(step),
         "attempts": [_attempt_view(a) for a in (step.attempts if step else [])],
         "script": step.script if step is not None and step.script else "",
-        "log": f"{len(log)} commands ({sum(e.result == 'error' for e in log)} errors)" if log else "",
+        "log": _log_summary(log),
         "picture": _picture(subtask.id, folder, pictures, f"the cell after {subtask.id}")
         if verified
         else None,
         "wants_picture": verified,
     }
+
+
+def _log_summary(log: list[LogEntry]) -> str:
+    """``12 commands (0 errors; planned around obstacles: move_to through 1 via point)``, or ""."""
+    if not log:
+        return ""
+    planned = [f"{e.command} through {len(e.via)} via point{'s' * (len(e.via) > 1)}" for e in log if e.via]
+    around = f"; planned around obstacles: {', '.join(planned)}" if planned else ""
+    return f"{len(log)} commands ({sum(e.result == 'error' for e in log)} errors{around})"
 
 
 def _attempt_view(a: AttemptRecord) -> dict[str, Any]:

@@ -5,7 +5,8 @@
 
 * **Joint-space motions** (``move_joints``, ``move_to``, ``move_cartesian``, ``home`` and the approach
   of a tool change) become ``movej`` to the *joints* the simulation ran to, so the controller
-  cannot choose another IK branch.
+  cannot choose another IK branch. A planned move is one ``movej`` per via point of its log entry,
+  each with the blend radius the simulator checked free, then one to its end.
 * **Linear motions** (``move_linear``, ``insert``, ``fasten``'s run-down and the slides into and out
   of a rack slot) become ``movel`` to the TCP pose at their end joints (flange FK composed with the
   mounted tool's TCP). The log does not say which commands are linear: it is inferred from the

@@ -107,7 +107,8 @@ def _arg(entry: LogEntry, key: str) -> Any:
 
 
 def _joint(w: Writer, arm: Arm, entry: LogEntry, step: StepRecord) -> None:
-    """A joint-space command: ``movej`` to its last waypoint."""
+    """A joint-space command: ``movej`` to each planned via point (if any), then to its last waypoint."""
+    w.vias(arm, entry)
     w.movej(arm, joint_path(entry, step)[-1])
 
 

@@ -46,7 +46,8 @@ __all__ = [
 
 Mat = NDArray[np.float64]
 Line = tuple[str, str]
-"""One statement of a program body: its kind (``code``, ``comment`` or ``move``) and its text."""
+"""One statement of a program body: its kind (``code``, ``comment``, ``move``, or ``via``: a motion to
+a planned via point whose text carries its own checked blend radius) and its text."""
 
 _DECIMALS = 8
 """Digits after the point of joints (rad) and poses (m, rad): 1e-8."""
@@ -122,7 +123,7 @@ def render(lines: list[Line], blend: float) -> list[str]:
             out.append(text)
             continue
         following = next((kd for kd, _ in lines[k + 1 :] if kd != "comment"), None)
-        out.append(f"{text}, r={blend if following == 'move' else 0.0:g})")
+        out.append(f"{text}, r={blend if following in ('move', 'via') else 0.0:g})")
     return out
 
 

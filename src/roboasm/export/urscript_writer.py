@@ -114,6 +114,17 @@ class Writer:
         arm.move(f"movej([{numbers(q)}], a={o.joint_accel:g}, v={o.joint_speed:g}")
         arm.q = q
 
+    def vias(self, arm: Arm, entry: LogEntry) -> None:
+        """A planned move's corners: one ``movej`` each, blended by the radius the simulator checked."""
+        o = self.o
+        for via in entry.via:
+            q = np.asarray(via.joints, dtype=float)
+            arm.seconds += joint_seconds(arm.q, q, o)
+            arm.lines.append(
+                ("via", f"movej([{numbers(q)}], a={o.joint_accel:g}, v={o.joint_speed:g}, r={via.blend:g})")
+            )
+            arm.q = q
+
     def movel(self, arm: Arm, q: Mat, speed: float, hint: str | None) -> None:
         """A straight TCP move to the TCP pose at ``q``, relative to the chosen frame."""
         start, end = arm.tcp(arm.q), arm.tcp(q)
@@ -132,6 +143,7 @@ class Writer:
         path = joint_path(entry, step)
         inside, slide = self._slot_indices(arm, path, tool, f"{step.subtask.id} log entry {entry.index}")
         hint = self.hint(entry, step, "rack")
+        self.vias(arm, entry)
         self.movej(arm, path[slide])
         self.movel(arm, path[inside], self.o.contact_speed, hint)
         self.call(arm, "tool_lock" if mount else "tool_unlock", tool=tool)

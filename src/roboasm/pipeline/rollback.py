@@ -1,7 +1,8 @@
 """When a subtask fails because of what an earlier script left behind, which earlier one to redo.
 
-The sign is a collision with another robot's arm or tool: that robot was last moved by an earlier
-verified subtask, which left it in the way. That subtask is written again, told why.
+The sign is a collision with another robot's arm or tool, at the target or on a straight motion,
+or a planned move that found no way past it: that robot was last moved by an earlier verified
+subtask, which left it in the way. That subtask is written again, told why.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ __all__ = ["blocking_robot", "culprit_of", "rollback_note"]
 
 def blocking_robot(failure: Failure, robot: str | None, sim: Simulation) -> str | None:
     """The other robot whose arm or mounted tool the failed motion hit, if any."""
-    if failure.kind != "CollisionError":
+    if failure.kind not in ("CollisionError", "PlanningError"):
         return None
     for body in (failure.fields.get("body_a"), failure.fields.get("body_b")):
         owner, _, rest = str(body).partition("/")

@@ -1,10 +1,11 @@
 """The built-in planner's scripts: one template per behavior, filled from the subtask and the facts.
 
 The failures of earlier attempts change the next one deterministically, by their kind and fields
-(the failure blocks in the feedback), never by their wording: a collision with another robot (or an
-arm or tool colliding with a tool) parks the other robots first, and a second one sends a move through
-the robot's home pose; any other collision toggles coming in from above; a camera that cannot see
-the part looks from above the part's slot first.
+(the failure blocks in the feedback), never by their wording. Ways around obstacles are the
+simulator's to find (``move_to`` and ``home`` plan), so only two reactions are left, each for what
+planning cannot do: another robot that takes the target itself, that blocks every way there
+(PlanningError) or that a straight motion meets (a collision of an arm or tool with another robot
+or tool) is parked first; a camera that cannot see the part looks from above the part's slot first.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from __future__ import annotations
 from functools import cache
 from typing import Any
 
-from roboasm.api.errors import CollisionError, DetectionError
+from roboasm.api.errors import CollisionError, DetectionError, PlanningError
 from roboasm.behaviors import behavior
 from roboasm.facts import CellFacts
 from roboasm.failures import Failure
@@ -22,11 +23,12 @@ from roboasm.types import Behavior
 __all__ = ["script_for"]
 
 COLLISION = CollisionError.__name__
+PLANNING = PlanningError.__name__
 DETECTION = DetectionError.__name__
 MACHINES = frozenset(("robot-robot", "robot-tool", "tool-robot", "tool-tool"))
 """Collision kinds between an arm or tool and an arm or tool (maybe another robot's), not a part."""
-VIA = 0.15
-"""Height of the via-point above a target when a move comes in from above (m)."""
+LOOK = 0.15
+"""How high above a part's slot a camera that could not see the part looks from (m)."""
 
 
 @cache
@@ -53,40 +55,13 @@ def script_for(facts: CellFacts, subtask: dict[str, Any], failures: list[Failure
 
 def _options(facts: CellFacts, subtask: dict[str, Any], failures: list[Failure]) -> dict[str, Any]:
     robot = subtask.get("robot")
-    collided = [f for f in failures if f.kind == COLLISION]
-    hits = [f for f in collided if f.fields.get("kind") in MACHINES or _robot_hit(facts, f)]
-    with_robot = bool(hits)
+    blocked = [f for f in failures if f.kind in (COLLISION, PLANNING)]
     return {
-        "park": with_robot,
-        "home_first": len(hits) >= 2,
-        "collided": bool(collided),
-        "via": VIA if _from_above(facts, subtask) != bool(collided and not with_robot) else 0,
-        "along": _along(facts, subtask, collided),
-        "look": VIA if any(f.kind == DETECTION for f in failures) else 0,
+        "park": any(f.fields.get("kind") in MACHINES or _robot_hit(facts, f) for f in blocked),
+        "look": LOOK if any(f.kind == DETECTION for f in failures) else 0,
         "camera": _camera(facts, robot),
         "assorted": facts.mode == "assorted",
     }
-
-
-def _along(facts: CellFacts, subtask: dict[str, Any], collided: list[Failure]) -> list[float] | None:
-    """After two collisions on the way to a sideways approach, the via point backed off along the
-    insertion axis instead of above (a horizontal tool coming down brings the wrist near the table)."""
-    part = subtask.get("part")
-    if len(collided) < 2 or part is None or not str(subtask.get("target") or "").startswith("approach:"):
-        return None
-    axis = facts.part(str(part)).insert_axis
-    if axis is None or abs(axis[2]) > 0.5:
-        return None
-    return [round(-VIA * float(a), 4) for a in axis]
-
-
-def _from_above(facts: CellFacts, subtask: dict[str, Any]) -> bool:
-    """Approach frames of parts not inserted downwards are reached through a point above them."""
-    target, part = str(subtask.get("target") or ""), subtask.get("part")
-    if not target.startswith("approach:") or part is None:
-        return False
-    axis = facts.part(str(part)).insert_axis
-    return axis is not None and axis[2] > -0.5
 
 
 def _camera(facts: CellFacts, robot: str | None) -> str | None:

@@ -108,6 +108,10 @@ _CPU_SLACK = 0.1
 RLIMIT_CPU at scheduler ticks and wait4 reports sampled user+system time: children killed by the
 limit were measured 3 to 6 % under it on a loaded machine (and ``unshare`` may then exit 1 instead
 of dying of the signal)."""
+_UNSHARE_SIGNALLED = (b"unshare: sigprocmask unblock failed", b"unshare: signal handler reset failed")
+"""What util-linux ``unshare --fork`` prints before it exits 1 when its child was killed by a signal
+and re-raising that signal on itself failed (``unshare.c``, the ``WIFSIGNALED`` branch): seen for
+children killed by RLIMIT_CPU on a loaded machine."""
 _SAID = 200
 """Longest stderr line quoted when a child ends without reporting (characters)."""
 """Attributes of a workcell error that are sent to the child with it."""
@@ -309,13 +313,17 @@ class _Session:
             self.verdict = _handle(self.server, line, self.outbox) or self.verdict
         return True
 
+    def _signalled(self, code: int) -> bool:
+        """``unshare`` said its child died of a signal it could not pass on (and exited 1)."""
+        return code == 1 and any(said in self.buffers["err"] for said in _UNSHARE_SIGNALLED)
+
     def _final(self) -> RunResult:
         code, cpu = self.child.finish()
         if cpu >= self.limits.cpu_seconds * (1 - _CPU_SLACK):
             return self.result(
                 "limit", f"the script used its {self.limits.cpu_seconds} s of CPU time and was killed"
             )
-        if code < 0 or code in (128 + signal.SIGKILL, 128 + signal.SIGXCPU):
+        if code < 0 or code in (128 + signal.SIGKILL, 128 + signal.SIGXCPU) or self._signalled(code):
             return self.result(
                 "limit", f"the script was killed by the system (exit {code}: a CPU, memory or process limit)"
             )

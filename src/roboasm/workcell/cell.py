@@ -10,7 +10,7 @@ restored to where it was and a :class:`~roboasm.api.errors.CollisionError` is ra
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
@@ -19,7 +19,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from roboasm.api.errors import CollisionError
-from roboasm.workcell import kinematics
+from roboasm.workcell import kinematics, sweep
+from roboasm.workcell.cell_index import FIXTURES, CellIndex
 from roboasm.workcell.layout import Layout
 from roboasm.workcell.state import Attachment, CellState, ToolPlace
 
@@ -29,7 +30,7 @@ PENETRATION_TOLERANCE = 5e-4
 """Contacts shallower than this (m) are touching, not colliding."""
 
 Mat = NDArray[np.float64]
-_FIXTURES = ("table", "rack", "tray", "bin", "vise")
+JointsLike = Sequence[float] | NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -71,7 +72,7 @@ class Cell:
         self.model = mujoco.MjModel.from_xml_string(build_scene_xml(layout))
         self.data = mujoco.MjData(self.model)
         self._mj = mujoco
-        self._index = _Index(self.model, layout)
+        self._index = CellIndex(self.model, layout)
         self.state = initial_state(layout) if state is None else state
         self._allowed: frozenset[frozenset[str]] = frozenset()
         self._allowed_cache: NDArray[np.bool_] | None = None
@@ -153,17 +154,25 @@ class Cell:
     # --- contacts ---------------------------------------------------------------------------
     def hits(self) -> list[Hit]:
         """Forbidden contacts in the current pose (vectorised filter over ``data.contact``)."""
+        return self._contacts()[0]
+
+    def _contacts(self) -> tuple[list[Hit], float]:
+        """Forbidden contacts, and how far any moving point may travel before a new one can appear:
+        the smallest gap of a forbidden pair MuJoCo reported within the margin, plus the
+        tolerance; the margin if none was (see :mod:`sweep`)."""
         self._mj.mj_collision(self.model, self.data)
         n = self.data.ncon
         if n == 0:
-            return []
+            return [], sweep.MARGIN
         geoms = np.asarray(self.data.contact.geom[:n])
-        depth = -np.asarray(self.data.contact.dist[:n])
+        dist = np.asarray(self.data.contact.dist[:n])
         objs = self._index.geom_object[geoms]
-        allowed = self._allowed_matrix()[objs[:, 0], objs[:, 1]]
-        bad = np.flatnonzero((depth > PENETRATION_TOLERANCE) & ~allowed)
+        forbidden = ~self._allowed_matrix()[objs[:, 0], objs[:, 1]]
+        bad = np.flatnonzero((dist < -PENETRATION_TOLERANCE) & forbidden)
         names = self._index.objects
-        return [self._hit(names[objs[k, 0]], names[objs[k, 1]], float(depth[k])) for k in bad]
+        hits = [self._hit(names[objs[k, 0]], names[objs[k, 1]], float(-dist[k])) for k in bad]
+        gaps = dist[forbidden] + PENETRATION_TOLERANCE
+        return hits, float(min(sweep.MARGIN, gaps.min(initial=sweep.MARGIN)))
 
     def _hit(self, a: str, b: str, depth: float) -> Hit:
         ca, cb = self._category(a), self._category(b)
@@ -177,7 +186,7 @@ class Cell:
             return "tool"
         if name == "table":
             return "table"
-        return "fixture" if name in _FIXTURES else "robot"
+        return "fixture" if name in FIXTURES else "robot"
 
     @property
     def allowed(self) -> frozenset[frozenset[str]]:
@@ -244,28 +253,80 @@ class Cell:
         finally:
             self.allowed = allowed
 
+    @contextmanager
+    def probe(self, robot: str) -> Iterator[Callable[[JointsLike], Hit | None]]:
+        """Try ``robot`` at joint vectors without moving it: yields ``check(q)``, the deepest
+        forbidden contact with the robot at ``q`` and what it carries (None if free).
+
+        The same rules as :meth:`check_motion` (allowed pairs, only the robot's own geoms moving);
+        afterwards the cell is exactly as it was.
+        """
+        start, chain = self.state.copy_deep(), self._chain(robot)
+        base, carries = self._index.bases[robot], bool(chain.tools or chain.parts)
+
+        def check(q: JointsLike) -> Hit | None:
+            joints = np.asarray(q, dtype=float)
+            self._set_joints(robot, joints, chain, base @ kinematics.forward(joints) if carries else None)
+            hits = self.hits()
+            return max(hits, key=lambda h: h.depth) if hits else None
+
+        try:
+            with self._only_moving(robot):
+                yield check
+        finally:
+            self.apply(start)
+
     def _run(self, robot: str, points: list[tuple[float, ...]], start: CellState) -> None:
-        chain = self._chain(robot)
+        """Check ``points`` in order, skipping those the last clearance proves free (:mod:`sweep`)."""
+        if not points:
+            return
+        chain, array = self._chain(robot), np.array(points)
         flanges: Any = [None] * len(points)
-        if points and (chain.tools or chain.parts):
-            flanges = self._index.bases[robot] @ kinematics.forward(np.array(points))
-        with self._only_moving(robot):
-            for k, q in enumerate(points):
-                self._set_joints(robot, q, chain, flanges[k])
-                hits = self.hits()
-                if hits:
+        if chain.tools or chain.parts:
+            flanges = self._index.bases[robot] @ kinematics.forward(array)
+        with self._only_moving(robot) as moving, self._margin(moving):
+            moved = sweep.travel(array, self._carried_radius(robot, moving))
+            k = 0
+            while True:
+                self._set_joints(robot, points[k], chain, flanges[k])
+                hits, clearance = self._contacts()
+                if hits or k == len(points) - 1:
                     break
-            else:
-                if points:
-                    self._commit_joints(robot, points[-1])
-                return
+                k = sweep.next_check(moved, k, clearance)
+        if not hits:
+            self._commit_joints(robot, points[-1])
+            return
         worst = max(hits, key=lambda h: h.depth)
         self.apply(start)
         fraction = k / max(1, len(points) - 1)
-        raise CollisionError(worst.a, worst.b, worst.kind, worst.depth, fraction, joints=q, robot=robot)
+        raise CollisionError(
+            worst.a, worst.b, worst.kind, worst.depth, fraction, joints=points[k], robot=robot
+        )
 
     @contextmanager
-    def _only_moving(self, robot: str) -> Iterator[None]:
+    def _margin(self, moving: NDArray[np.bool_]) -> Iterator[None]:
+        """While a motion is checked, the moving geoms report forbidden pairs within :data:`sweep.MARGIN`."""
+        saved, bodies = (
+            (self.model.geom_margin.copy(), self.model.body_margin.copy()),
+            self.model.geom_bodyid[moving],
+        )
+        self.model.geom_margin[moving] = sweep.MARGIN
+        self.model.body_margin[bodies] = sweep.MARGIN  # the broadphase tests bodies with their own margin
+        try:
+            yield
+        finally:
+            self.model.geom_margin[:], self.model.body_margin[:] = saved
+
+    def _carried_radius(self, robot: str, moving: NDArray[np.bool_]) -> float:
+        """Radius (m) of the ball around the flange origin that holds the tool and what it carries."""
+        carried = moving & ~self._index.geoms_of([f"{robot}/"])
+        if not carried.any():
+            return 0.0
+        offsets = np.linalg.norm(self.data.geom_xpos[carried] - self.flange(robot)[:3, 3], axis=1)
+        return float(np.max(offsets + self.model.geom_rbound[carried]))
+
+    @contextmanager
+    def _only_moving(self, robot: str) -> Iterator[NDArray[np.bool_]]:
         """While ``robot`` moves, only its links, tool and carried parts can make new contacts.
 
         Every other geom gets ``conaffinity = 0``: pairs of two such geoms are never tested, so
@@ -277,11 +338,11 @@ class Cell:
         moving = self._index.geoms_of([f"{robot}/", *mounted, *carried])
         self.model.geom_conaffinity[~moving] = 0
         try:
-            yield
+            yield moving
         finally:
             self.model.geom_conaffinity[:] = saved
 
-    def _set_joints(self, robot: str, q: Sequence[float], chain: _Chain, flange: Mat | None) -> None:
+    def _set_joints(self, robot: str, q: JointsLike, chain: _Chain, flange: Mat | None) -> None:
         """Move one robot and everything hanging off it (fast path: state is written at the end)."""
         self.data.qpos[self._index.arm_qpos[robot]] = q
         if flange is None:
@@ -329,113 +390,3 @@ class _Chain:
     tools: list[str]
     parts: list[str]
     rel: dict[str, Mat]
-
-
-class _Index:
-    """Name -> address tables of the compiled model."""
-
-    def __init__(self, model: Any, layout: Layout) -> None:
-        import mujoco
-
-        cfg = layout.config
-
-        def jnt(name: str) -> int:
-            return int(model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)])
-
-        self.arm_qpos = {
-            r.name: np.array([jnt(f"{r.name}/joint{k}") for k in range(1, 7)]) for r in cfg.robots
-        }
-        self.bases = {r.name: r.base.pose().matrix() for r in cfg.robots}
-        self.changer = {r.name: _tz(r.tool_changer_length) for r in cfg.robots}
-        self.tool_qpos = {g.name: jnt(f"tool/{g.name}") for g in cfg.grippers}
-        self.finger_qpos = {
-            g.name: np.array([jnt(f"tool/{g.name}/finger+"), jnt(f"tool/{g.name}/finger-")])
-            for g in cfg.grippers
-        }
-        self.stroke = {g.name: g.stroke for g in cfg.grippers}
-        self.tcp = {g.name: g.tcp.pose().matrix() for g in cfg.grippers}
-        self.part_qpos = {p.id: jnt(f"part/{p.id}") for p in layout.assembly.parts}
-        self.jaw_qpos = np.array([jnt("vise/jaw+"), jnt("vise/jaw-")])
-        self.objects, self.geom_object = _objects(model)
-        self.object_id = {name: k for k, name in enumerate(self.objects)}
-        self.design_contacts: dict[str, set[str]] = {}
-        pairs = {(c.a, c.b) for c in layout.assembly.contacts}
-        pairs |= _overlapping_at_design(model, layout, self.part_qpos, self.objects, self.geom_object)
-        for a, b in pairs:
-            self.design_contacts.setdefault(a, set()).add(b)
-            self.design_contacts.setdefault(b, set()).add(a)
-
-    def geoms_of(self, prefixes: Sequence[str]) -> NDArray[np.bool_]:
-        """Mask of the geoms whose object is named ``p`` or starts with ``p`` for any prefix."""
-        names = [self.objects[k] for k in self.geom_object]
-        return np.array([any(n == p or n.startswith(p) for p in prefixes) for n in names], dtype=bool)
-
-    def allowed_matrix(self, pairs: Iterable[frozenset[str]]) -> NDArray[np.bool_]:
-        n = len(self.objects)
-        allowed = np.eye(n, dtype=bool)
-        for pair in pairs:
-            ids = [self.object_id[x] for x in pair if x in self.object_id]
-            if len(ids) == 2:
-                allowed[ids[0], ids[1]] = allowed[ids[1], ids[0]] = True
-        return allowed
-
-
-def _objects(model: Any) -> tuple[list[str], NDArray[np.int64]]:
-    """Collision objects: each robot link, each tool, each part, each fixture; geom -> object."""
-    import mujoco
-
-    names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or "world" for b in range(model.nbody)]
-    objects: list[str] = []
-    geom_object = np.zeros(model.ngeom, dtype=np.int64)
-    for g in range(model.ngeom):
-        body = names[int(model.geom_bodyid[g])]
-        geom = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
-        obj = _object_name(body, geom)
-        if obj not in objects:
-            objects.append(obj)
-        geom_object[g] = objects.index(obj)
-    return objects, geom_object
-
-
-def _object_name(body: str, geom: str) -> str:
-    if body == "world":
-        return geom.split("/", maxsplit=1)[0] or "world"
-    head = body.split("/")
-    if head[0] in ("part", "tool"):
-        return "/".join(head[:2])
-    if head[0] in _FIXTURES:
-        return head[0]
-    return body
-
-
-def _tz(z: float) -> Mat:
-    m = np.eye(4)
-    m[2, 3] = z
-    return m
-
-
-def _overlapping_at_design(
-    model: Any, layout: Layout, part_qpos: dict[str, int], objects: list[str], geom_object: NDArray[np.int64]
-) -> set[tuple[str, str]]:
-    """Part pairs whose convex pieces overlap with every part at its design pose.
-
-    Convex pieces approximate the parts (a bore's pieces may reach into the clearance around a
-    shank), so two parts designed to fit can overlap there; such pairs may touch like design contacts.
-    """
-    import mujoco
-
-    data = mujoco.MjData(model)
-    quat = np.empty(4)
-    for part, adr in part_qpos.items():
-        m = layout.part_mate[part].matrix()
-        data.qpos[adr : adr + 3] = m[:3, 3]
-        mujoco.mju_mat2Quat(quat, m[:3, :3].ravel())
-        data.qpos[adr + 3 : adr + 7] = quat
-    mujoco.mj_kinematics(model, data)
-    mujoco.mj_collision(model, data)
-    out = set()
-    for k in range(data.ncon):
-        a, b = (objects[geom_object[g]] for g in data.contact.geom[k])
-        if a != b and a.startswith("part/") and b.startswith("part/") and data.contact.dist[k] < 0:
-            out.add((a[5:], b[5:]))
-    return out

@@ -24,6 +24,7 @@ __all__ = [
     "GraspConfig",
     "GripperConfig",
     "HoldSpec",
+    "MotionConfig",
     "PoseSpec",
     "RackConfig",
     "RobotConfig",
@@ -185,6 +186,27 @@ class GraspConfig(_Strict):
     pose: PoseSpec
 
 
+class MotionConfig(_Strict):
+    """How joint moves that must go around obstacles are planned (``[motion]``; OMPL's RRTConnect)."""
+
+    budget: int = Field(
+        default=20000,
+        ge=1,
+        description="Collision checks one planned move may spend before it fails with a PlanningError "
+        "(a count, not seconds, so that a loaded machine finds the same path).",
+    )
+    resolution: Positive = Field(
+        default=0.04,
+        description="Edge checking step while searching (m of arm motion): ten steps of a straight move. "
+        "An obstacle thinner than this may be stepped over by the search; the final path is checked "
+        "at the 4 mm of a straight move, and searched again finer if that finds it.",
+    )
+    seed: int = Field(default=1, ge=1, description="OMPL's seed: the same move gives the same path.")
+    blend: float = Field(
+        default=0.05, ge=0, description="Largest blend radius (m) at a planned via point in URScript."
+    )
+
+
 class WorkcellConfig(_Strict):
     """The whole of ``workcell.toml``."""
 
@@ -198,6 +220,7 @@ class WorkcellConfig(_Strict):
     vise: ViseConfig
     grasps: list[GraspConfig] = Field(default_factory=list)
     mounted: dict[str, str] = Field(default_factory=dict, description="Robot -> gripper at start.")
+    motion: MotionConfig = MotionConfig()
 
     @model_validator(mode="after")
     def _consistent(self) -> WorkcellConfig:

@@ -64,7 +64,7 @@ class _Robot:
 
     def home(self) -> None:
         home = self._sim.layout.config.robots[self._sim.workcell.robots.index(self._name)].home
-        self._run("home", lambda p: self._sim.move_joints(self._name, home, p))
+        self._run("home", lambda p: self._sim.transit(self._name, home, p))
 
     def pick_tool(self, tool: str) -> _Gripper:
         self._run("pick_tool", lambda p: self._sim.pick_tool(self._name, tool, p), tool=tool)

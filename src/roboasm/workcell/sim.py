@@ -16,13 +16,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from roboasm.api.errors import DetectionError, NameNotFoundError, ToolError, WorkcellError
-from roboasm.api.types import LogEntry
+from roboasm.api.types import LogEntry, Via
 from roboasm.types import Pose
 from roboasm.workcell import motion
 from roboasm.workcell.cell import Cell
 from roboasm.workcell.handling import Handler
 from roboasm.workcell.layout import Layout
 from roboasm.workcell.state import CellState, ToolPlace
+from roboasm.workcell.transit import at_target, target_hit, transit
 from roboasm.workcell.vision import Vision
 
 __all__ = ["Simulation"]
@@ -41,6 +42,7 @@ class Simulation:
         self.layout = layout
         self.log: list[LogEntry] = []
         self._effects: list[dict[str, str]] = []
+        self._vias: list[list[Via]] = []
         self.arms = {r.name: motion.ArmModel(r.name, self.cell.base(r.name)) for r in layout.config.robots}
         self.handler = Handler(self)
         self.vision = Vision(self)
@@ -62,14 +64,16 @@ class Simulation:
         before = self.snapshot()
         path: list[Sequence[float]] = []
         self._effects.append({})
+        self._vias.append([])
         try:
             yield path
         except WorkcellError as exc:
             self.restore(before)
             self._effects.pop()
+            self._vias.pop()
             self._record(robot, name, args, path, exc)
             raise
-        self._record(robot, name, args, path, None, effects=self._effects.pop())
+        self._record(robot, name, args, path, None, effects=self._effects.pop(), via=self._vias.pop())
 
     def note(self, **effects: str) -> None:
         """Record what the running command did to parts (``grasped=part_03``) in its log entry."""
@@ -85,6 +89,7 @@ class Simulation:
         exc: Exception | None,
         *,
         effects: dict[str, str] | None = None,
+        via: list[Via] | None = None,
     ) -> None:
         entry = LogEntry(
             index=len(self.log),
@@ -95,6 +100,7 @@ class Simulation:
             result="error" if exc else "ok",
             error=f"{type(exc).__name__}: {exc}" if exc else None,
             effects=effects or {},
+            via=via or [],
         )
         self.log.append(entry)
 
@@ -150,23 +156,38 @@ class Simulation:
         self.cell.check_motion(robot, points)
         path.extend(points.tolist())
 
+    def transit(self, robot: str, q: Sequence[float] | Mat, path: list[Sequence[float]]) -> None:
+        """Checked joint move of ``robot`` to ``q``, planned around what the straight move would hit."""
+        self._free_to_move(robot)
+        motion.check_limits(self.arms[robot], q)
+        vias = transit(self, robot, q, path)
+        if self._vias:
+            self._vias[-1].extend(vias)
+
     def move_to(self, robot: str, pose: Pose, path: list[Sequence[float]]) -> None:
-        """Checked joint move that puts the TCP at ``pose``, on the nearest collision-free IK branch."""
+        """Planned joint move that puts the TCP at ``pose``, on the nearest collision-free IK branch."""
         here = self.cell.state.joints[robot]
         options = motion.candidates(self.arms[robot], self.world(pose), self.flange_to_tcp(robot), here)
-        free = next((q for q in options if self._free_at(robot, q)), options[0])
-        self.move_joints(robot, free, path)
+        free = next((q for q in options if self._free_at(robot, q)), None)
+        if free is None:
+            self._free_to_move(robot)
+            self._collides_at(robot, options[0])
+        self.transit(robot, options[0] if free is None else free, path)
+
+    def _collides_at(self, robot: str, q: Mat) -> None:
+        """Raise the CollisionError of ``robot`` at target joints ``q`` (limits first)."""
+        motion.check_limits(self.arms[robot], q)
+        taken = at_target(self, robot, q)
+        if taken is not None:
+            raise taken
 
     def _free_at(self, robot: str, q: Sequence[float] | Mat) -> bool:
         """True if ``robot`` (with what it carries) is collision-free at joints ``q``."""
-        state = self.snapshot()
         try:
             motion.check_limits(self.arms[robot], q)
-            self.cell.check_motion(robot, [tuple(float(v) for v in q)])
         except WorkcellError:
             return False
-        self.cell.apply(state)
-        return True
+        return target_hit(self, robot, q) is None
 
     def move_linear(
         self, robot: str, pose: Pose, path: list[Sequence[float]], extra: set[frozenset[str]] | None = None
