@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from roboasm.api import CollisionError, FastenError, GraspError, InsertionError, ToolError
+from roboasm.boxes import moved
 from roboasm.types import Pose
 from roboasm.workcell.sim import Simulation
 
@@ -59,9 +60,112 @@ def test_a_part_outside_the_fingers_cannot_be_grasped(sim: Simulation) -> None:
     r = sim.workcell.robot("robot_right")
     gripper = r.pick_tool("baseplate_gripper")
     base = _id(sim, "Base")
-    with pytest.raises(GraspError, match="not between the open fingers"):
+    centre = r"\(-?\d+\.\d, -?\d+\.\d, -?\d+\.\d\) mm in the TCP frame"
+    with pytest.raises(
+        GraspError, match=f"not between the open fingers of baseplate_gripper: its centre is at {centre}"
+    ):
         gripper.grasp(base)  # the TCP is nowhere near the tray
     assert gripper.holding is None
+
+
+def test_a_part_beside_the_fingers_is_grasped_only_if_it_reaches_under_them(sim: Simulation) -> None:
+    """The fingers are 20 mm wide: a part whose edge is 5 mm under them is held, 5 mm beside them not."""
+    wc, base = sim.workcell, _id(sim, "Base")
+    r = wc.robot("robot_right")
+    gripper = r.pick_tool("baseplate_gripper")
+    grasp = _at(wc.frame(f"slot:{base}"), wc.grasp_pose(base, "baseplate_gripper"))
+    _, hi = moved(*sim.handler.local_box[base], np.linalg.inv(grasp.matrix()) @ sim.cell.part_pose(base))
+    half = sim.layout.config.gripper("baseplate_gripper").finger_size[1] / 2
+    beside, under = (_at(grasp, Pose(position=(0.0, hi[1] + half + d, 0.0))) for d in (0.005, -0.005))
+    r.move_to(_up(beside, 0.1))
+    r.move_linear(beside)
+    with pytest.raises(GraspError, match="not between the open fingers"):
+        gripper.grasp(base)
+    r.move_linear(under)
+    gripper.grasp(base)
+    assert gripper.holding == base
+
+
+def _sim_with(layout, tool: str, holds: dict[str, float] | None = None, **fields: float) -> Simulation:  # type: ignore[no-untyped-def]
+    """A fresh cell whose gripper ``tool`` is configured with ``fields`` (and ``holds`` limits)."""
+    from dataclasses import replace
+
+    def changed(g):  # type: ignore[no-untyped-def]
+        update: dict[str, object] = dict(fields) | (
+            {"holds": g.holds.model_copy(update=holds)} if holds else {}
+        )
+        return g.model_copy(update=update) if g.name == tool else g
+
+    cfg = layout.config
+    grippers = [changed(g) for g in cfg.grippers]
+    return Simulation(replace(layout, config=cfg.model_copy(update={"grippers": grippers})))
+
+
+def test_a_part_heavier_than_the_tool_carries_cannot_be_grasped(layout) -> None:  # type: ignore[no-untyped-def]
+    base = _id(Simulation(layout), "Base")
+    sim = _sim_with(layout, "baseplate_gripper", holds={"max_mass": layout.assembly.part(base).mass - 0.01})
+    with pytest.raises(GraspError, match=rf"{base} weighs \d\.\d\d kg, more than baseplate_gripper's"):
+        _pick(sim, "robot_right", "baseplate_gripper", base)
+    assert sim.cell.state.parts[base].parent == "world"
+
+
+def test_a_part_wider_than_the_tool_grips_cannot_be_grasped(layout) -> None:  # type: ignore[no-untyped-def]
+    sim = _sim_with(layout, "baseplate_gripper", holds={"max_width": 0.07})  # the base is 80 mm across
+    base = _id(sim, "Base")
+    with pytest.raises(
+        GraspError, match=rf"{base} is 80\.0 mm across the fingers; baseplate_gripper grips 50 to 70"
+    ):
+        _pick(sim, "robot_right", "baseplate_gripper", base)
+    assert sim.cell.state.parts[base].parent == "world"
+
+
+def test_an_empty_tool_opens_to_any_width_within_its_stroke(sim: Simulation) -> None:
+    gripper = sim.workcell.robot("robot_right").pick_tool("baseplate_gripper")
+    stroke = sim.layout.config.gripper("baseplate_gripper").stroke
+    for width, want in ((0.03, 0.03), (stroke, stroke), (None, stroke)):
+        gripper.open(width)
+        assert sim.cell.state.fingers["baseplate_gripper"] == want
+    gripper.close()
+    assert sim.cell.state.fingers["baseplate_gripper"] == 0.0
+    for width in (-0.001, stroke + 0.001):
+        with pytest.raises(ToolError, match=r"baseplate_gripper opens 0 to 100 mm"):
+            gripper.open(width)
+
+
+def test_the_fingers_on_a_part_open_only_by_release(sim: Simulation) -> None:
+    base = _id(sim, "Base")
+    _pick(sim, "robot_right", "baseplate_gripper", base)
+    gripper = sim.workcell.robot("robot_right").gripper
+    assert gripper is not None
+    for command in (gripper.open, gripper.close):
+        with pytest.raises(ToolError, match="baseplate_gripper holds a part; use release"):
+            command()
+    assert gripper.holding == base
+
+
+def test_a_release_backs_the_fingers_off_by_the_release_room(layout) -> None:  # type: ignore[no-untyped-def]
+    sim = _sim_with(layout, "baseplate_gripper", release_room=0.004)
+    base = _id(sim, "Base")
+    grasp = _pick(sim, "robot_right", "baseplate_gripper", base)
+    width = sim.cell.state.fingers["baseplate_gripper"]
+    r = sim.workcell.robot("robot_right")
+    r.move_linear(grasp)  # back down into the slot
+    assert r.gripper is not None
+    r.gripper.release()
+    assert sim.cell.state.parts[base].reason == "placed"
+    assert sim.cell.state.fingers["baseplate_gripper"] == pytest.approx(width + 0.008, abs=1e-9)
+
+
+def test_releasing_an_empty_tool_opens_it_fully(layout) -> None:  # type: ignore[no-untyped-def]
+    """The release room spares a part's neighbours; with no part the fingers open all the way."""
+    sim = _sim_with(layout, "baseplate_gripper", release_room=0.004)
+    gripper = sim.workcell.robot("robot_right").pick_tool("baseplate_gripper")
+    gripper.close()
+    gripper.release()
+    assert (
+        sim.cell.state.fingers["baseplate_gripper"] == sim.layout.config.gripper("baseplate_gripper").stroke
+    )
+    assert gripper.holding is None and sim.log[-1].effects == {}
 
 
 def test_an_off_centre_grasp_stays_off_centre(sim: Simulation) -> None:
@@ -79,7 +183,8 @@ def test_a_part_released_in_the_air_falls_and_is_recorded_as_dropped(sim: Simula
     base = _id(sim, "Base")
     grasp = _pick(sim, "robot_right", "baseplate_gripper", base)
     r = sim.workcell.robot("robot_right")
-    r.move_linear(_up(grasp, 0.2, dy=-0.55))  # over the bare table, 0.3 m up
+    # over the bare table 0.3 m up, 7 cm beyond the vise's edge: only straight down misses the vise
+    r.move_linear(_up(grasp, 0.2, dx=-0.16, dy=-0.85))
     gripper = r.gripper
     assert gripper is not None
     gripper.release()
@@ -88,23 +193,42 @@ def test_a_part_released_in_the_air_falls_and_is_recorded_as_dropped(sim: Simula
     assert sim.cell.part_pose(base)[2, 3] == pytest.approx(0.0, abs=1e-3), "it lies on the table top"
 
 
-def test_the_kingpin_set_on_the_fixture_rests_and_can_be_clamped(sim: Simulation) -> None:
+def _kingpin_on_the_fixture(sim: Simulation, yaw_deg: float = 0.0) -> str:
+    """robot_left sets the kingpin (the base part) on its head on the fixture, ``yaw_deg`` about its axis."""
     wc = sim.workcell
-    with pytest.raises(GraspError, match="does not rest at the vise's clamp pose"):
-        wc.vise.clamp()
     kingpin = _id(sim, "Kingpin")
     assert sim.layout.assembly.base_part == kingpin
     _pick(sim, "robot_left", "kingpin_gripper", kingpin)
     r = wc.robot("robot_left")
-    place = _at(wc.frame(f"mate:{kingpin}"), wc.grasp_pose(kingpin, "kingpin_gripper"))
+    turn = Pose.from_axis_angle((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), np.radians(yaw_deg))
+    place = _at(_at(wc.frame(f"mate:{kingpin}"), turn), wc.grasp_pose(kingpin, "kingpin_gripper"))
     r.move_to(_up(place, 0.1))
     r.move_linear(place)
     gripper = r.gripper
     assert gripper is not None
     gripper.release()
+    return kingpin
+
+
+def test_the_kingpin_set_on_the_fixture_rests_and_can_be_clamped(sim: Simulation) -> None:
+    wc = sim.workcell
+    with pytest.raises(GraspError, match="does not rest at the vise's clamp pose"):
+        wc.vise.clamp()
+    kingpin = _kingpin_on_the_fixture(sim, yaw_deg=1.0)  # the clamp takes up to 2 degrees
     assert sim.cell.state.parts[kingpin].reason == "placed", "it rests on its head on the fixture"
     wc.vise.clamp()
     assert wc.vise.holding == kingpin and sim.cell.state.parts[kingpin].parent == "vise"
+    assert sim.cell.state.vise_opening == sim.layout.config.vise.jaw_opening, "a chuck leaves the jaws open"
+
+
+def test_the_vise_lets_go_of_the_kingpin_where_it_stands(sim: Simulation) -> None:
+    kingpin = _kingpin_on_the_fixture(sim)
+    sim.workcell.vise.clamp()
+    pose = sim.cell.part_pose(kingpin)
+    sim.workcell.vise.release()
+    att = sim.cell.state.parts[kingpin]
+    assert sim.workcell.vise.holding is None and (att.parent, att.reason) == ("world", "placed")
+    assert np.allclose(sim.cell.part_pose(kingpin), pose, atol=1e-9)
 
 
 def test_insertion_fails_with_the_misalignment_and_moves_nothing(sim: Simulation) -> None:
@@ -191,7 +315,8 @@ def _hanger_in_vise(sim: Simulation) -> tuple[str, str]:
     return hanger, axle
 
 
-def test_an_aligned_axle_slides_into_the_hanger_and_ends_at_its_mate_pose(sim: Simulation) -> None:
+def _axle_before_the_hanger(sim: Simulation) -> tuple[str, str, Pose]:
+    """The hanger on the fixture, the axle held 24 cm before its seat on the bore axis: hanger, axle, TCP."""
     wc = sim.workcell
     hanger, axle = _hanger_in_vise(sim)
     left = wc.robot("robot_left")
@@ -207,7 +332,24 @@ def test_an_aligned_axle_slides_into_the_hanger_and_ends_at_its_mate_pose(sim: S
     rel = np.linalg.inv(sim.cell.tcp("all_purpose_gripper")) @ sim.cell.part_pose(axle)
     start = mate.target.copy()
     start[:3, 3] -= 0.24 * mate.axis
-    tcp_start = Pose.from_matrix(start @ np.linalg.inv(rel))
+    return hanger, axle, Pose.from_matrix(start @ np.linalg.inv(rel))
+
+
+def test_an_axle_2_mm_off_the_bore_axis_is_not_inserted(sim: Simulation) -> None:
+    hanger, _, tcp_start = _axle_before_the_hanger(sim)
+    left = sim.workcell.robot("robot_left")
+    off = _up(tcp_start, 0.002)  # the bore runs along y: 2 mm up is 2 mm across its axis
+    left.move_to(_up(off, 0.08))
+    left.move_linear(off)
+    with pytest.raises(InsertionError, match="misaligned by") as info:
+        left.insert(hanger)
+    assert info.value.offset_mm == pytest.approx(2.0, abs=0.01) and info.value.angle_deg < 0.1
+
+
+def test_an_aligned_axle_slides_into_the_hanger_and_ends_at_its_mate_pose(sim: Simulation) -> None:
+    hanger, axle, tcp_start = _axle_before_the_hanger(sim)
+    left = sim.workcell.robot("robot_left")
+    assert left.gripper is not None
     left.move_to(_up(tcp_start, 0.08))
     left.move_linear(tcp_start)
     left.insert(hanger)
@@ -221,6 +363,8 @@ def test_an_aligned_axle_slides_into_the_hanger_and_ends_at_its_mate_pose(sim: S
     )
     with pytest.raises(ToolError, match="mated to its host; release"):
         left.move_linear(_up(left.tcp_pose(), 0.05))
+    with pytest.raises(ToolError, match="holds a part; use release"):
+        left.gripper.open()  # its fingers are still on the mated axle
     left.gripper.release()
     with pytest.raises(CollisionError, match="tool-part"):
         left.move_linear(_up(left.tcp_pose(), 0.05))  # the fingers straddle the axle vertically
