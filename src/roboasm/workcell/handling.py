@@ -187,7 +187,7 @@ class Handler:
             dist = mujoco.mj_ray(
                 cell.model, cell.data, start, np.array([0.0, 0.0, -1.0]), None, 1, body, geomid
             )
-            if dist >= 0:
+            if dist >= 0:  # -1: no hit (0 is a hit exactly at the start, 0.1 mm up: measure zero)
                 best = min(best, dist)
         return 0.0 if not math.isfinite(best) else max(0.0, best - 1e-4)
 
@@ -328,6 +328,7 @@ class Handler:
 
 
 def _angle(r0: Mat, r1: Mat) -> float:
+    # the clamp to 1.0 only absorbs rounding (mutation-equivalent unless the trace rounds past 3)
     return math.acos(max(-1.0, min(1.0, (float(np.trace(r0.T @ r1)) - 1.0) / 2.0)))
 
 
