@@ -113,6 +113,20 @@ def test_each_static_rule(source: str, rule: str) -> None:
     assert _rule(source) == rule
 
 
+def test_a_null_byte_does_not_compile_and_is_reported_at_the_first_line() -> None:
+    """Python gives this SyntaxError no line number: the failure still quotes line 1."""
+    source = "def main(workcell):\n    pass\n\x00\n"
+    failure = static_check(source, lint=False).failure(source)
+    assert failure is not None and (failure.kind, failure.line) == ("SyntaxError", 1)
+    assert failure.code == "def main(workcell):" and "null bytes" in failure.message
+
+
+def test_a_missing_main_is_reported_at_the_first_line() -> None:
+    source = "import math\n\n\ndef helper(workcell):\n    pass\n"
+    failure = static_check(source, lint=False).failure(source)
+    assert failure is not None and (failure.kind, failure.line, failure.code) == ("NoMain", 1, "import math")
+
+
 def test_forbidden_import_lists_what_is_allowed() -> None:
     source = "import socket\n\ndef main(workcell):\n    pass\n"
     failure = static_check(source, lint=False).failure(source)
