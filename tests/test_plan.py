@@ -160,7 +160,18 @@ def test_the_base_part_is_in_place_when_clamped_or_placed(layout) -> None:  # ty
     no_place = [s for s in no_place if not (s.behavior == Behavior.PICK and s.part == base)]
     assert _problems(layout, no_place) == ""
     neither = [s for s in no_place if s.behavior != Behavior.CLAMP]
-    assert f"{name} ({base}) is never placed, inserted or fastened" in _problems(layout, neither)
+    assert _problems(layout, neither) == f"{name} ({base}) is never placed, inserted or fastened", (
+        "a plan that never names the base part counts it in place: one problem, not one per part on it"
+    )
+
+
+def test_a_part_put_on_the_base_part_before_it_is_clamped_is_reported(layout) -> None:  # type: ignore[no-untyped-def]
+    plan, a = _sound_plan(layout), layout.assembly
+    base = a.base_part
+    first = next(s for s in a.sequence if s.host == base).part
+    late = [s for s in plan if s.part != base and s.behavior != Behavior.CLAMP]
+    late += [s for s in plan if s.part == base or s.behavior == Behavior.CLAMP]
+    assert f"{first} goes onto {base} before {base} is in place" in _problems(layout, late)
 
 
 def test_two_robots_may_each_hold_a_part(layout) -> None:  # type: ignore[no-untyped-def]
