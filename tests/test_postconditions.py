@@ -23,11 +23,17 @@ from roboasm.planner.decompose import decompose, numbered
 from roboasm.planner.scripts import script_for
 from roboasm.runner.attempt import evaluate
 from roboasm.types import Behavior, Pose, Subtask
-from roboasm.verify.postconditions import ANGLE_TOL_DEG, DETECT_TOL, POSITION_TOL, verify_subtask
+from roboasm.verify.postconditions import (
+    ANGLE_TOL_DEG,
+    DETECT_TOL,
+    POSITION_TOL,
+    seat_failure,
+    verify_subtask,
+)
 from roboasm.workcell import motion
 from roboasm.workcell.layout import load_layout
 from roboasm.workcell.sim import Simulation
-from roboasm.workcell.state import CellState, Detected
+from roboasm.workcell.state import Attachment, CellState, Detected
 
 from .conftest import TRUCK
 from .pulley_run import Run, pulley_run, run_scripts
@@ -190,10 +196,47 @@ def test_a_step_without_a_direction_is_judged_along_minus_z(pulley: Run) -> None
     try:
         _shift(pulley.sim, "part_02", 1.5 * POSITION_TOL * np.array([0.0, 0.0, 1.0]))
         _verdict(
-            subtask, before, pulley.sim, pulley.logs["s11"], "InsertNotDone", "1.5 mm short of its design"
+            subtask,
+            before,
+            pulley.sim,
+            pulley.logs["s11"],
+            "InsertNotDone",
+            "1.5 mm short of its design pose on Block (part_01), 0.0 mm off its axis",
         )
     finally:
         handler.step["part_02"] = step
+
+
+def _on_its_host(sim: Simulation, part: str, shift: Mat) -> Subtask:
+    """Mate ``part`` to its design host at its design pose moved by ``shift`` (assembly frame, m)."""
+    a = sim.layout.assembly
+    host = sim.handler.step[part].host
+    assert host is not None
+    design = a.part(part).pose.matrix()
+    design[:3, 3] += shift
+    rel = np.linalg.inv(a.part(host).pose.matrix()) @ design
+    state = sim.cell.state
+    sim.cell.apply(state.model_copy(update={"parts": state.parts | {part: Attachment.mated(host, rel)}}))
+    return Subtask(
+        id="s01", behavior=Behavior.INSERT, description="test", robot="robot_left", part=part, host=host
+    )
+
+
+def test_a_part_going_in_sideways_is_judged_along_its_own_direction(sim: Simulation) -> None:
+    """The truck's axle goes into the hanger along -y: 1.5 mm back along y is short, not off its axis."""
+    axle = next(p.id for p in sim.layout.assembly.parts if p.part_class == "axle")
+    direction = np.asarray(sim.handler.step[axle].direction)
+    assert abs(direction[2]) < 1e-9
+    failure = seat_failure(_on_its_host(sim, axle, -1.5 * POSITION_TOL * direction), sim)
+    assert failure is not None and failure.fields == {"short_mm": 1.5, "lateral_mm": 0.0, "angle_deg": 0.0}
+
+
+def test_a_part_placed_on_no_host_is_not_judged_as_seated(sim: Simulation) -> None:
+    """Only the base part is placed without a host: any other part's Place must name the host."""
+    hanger = next(p.id for p in sim.layout.assembly.parts if p.part_class == "hanger")
+    place = Subtask(id="s01", behavior=Behavior.PLACE, description="test", robot="robot_left", part=hanger)
+    failure = seat_failure(place, sim)
+    assert failure is not None and failure.message == "s01: the subtask names no host"
 
 
 def test_a_part_seated_by_an_earlier_subtask_fails_its_insert(pulley: Run) -> None:
