@@ -138,7 +138,7 @@ def seat_failure(subtask: Subtask, sim: Simulation) -> Failure | None:
     offset = got[:3, 3] - want[:3, 3]
     short = -float(offset @ axis_host)
     lateral = float(np.linalg.norm(offset + short * axis_host))
-    if _round_about(sim, subtask.part, axis):
+    if _round_about(sim, subtask.part, axis):  # the clamps absorb rounding only, as in _angle_deg
         angle = math.degrees(
             math.acos(max(-1.0, min(1.0, float((got[:3, :3] @ (want[:3, :3].T @ axis_host)) @ axis_host))))
         )
