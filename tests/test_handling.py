@@ -152,7 +152,7 @@ def test_a_release_backs_the_fingers_off_by_the_release_room(layout) -> None:  #
     r.move_linear(grasp)  # back down into the slot
     assert r.gripper is not None
     r.gripper.release()
-    assert sim.cell.state.parts[base].reason == "placed"
+    assert sim.cell.state.parts[base].reason == "placed" and base not in sim.cell.state.dropped
     assert sim.cell.state.fingers["baseplate_gripper"] == pytest.approx(width + 0.008, abs=1e-9)
 
 
@@ -219,6 +219,19 @@ def test_the_kingpin_set_on_the_fixture_rests_and_can_be_clamped(sim: Simulation
     wc.vise.clamp()
     assert wc.vise.holding == kingpin and sim.cell.state.parts[kingpin].parent == "vise"
     assert sim.cell.state.vise_opening == sim.layout.config.vise.jaw_opening, "a chuck leaves the jaws open"
+
+
+def test_vise_jaws_close_on_the_part_they_clamp(layout) -> None:  # type: ignore[no-untyped-def]
+    from dataclasses import replace
+
+    cfg = layout.config
+    jaws = cfg.model_copy(update={"vise": cfg.vise.model_copy(update={"clamp": "jaws"})})
+    sim = Simulation(replace(layout, config=jaws))
+    kingpin = _kingpin_on_the_fixture(sim)
+    sim.workcell.vise.clamp()
+    lo, hi = sim.handler.local_box[kingpin]  # it stands square to the vise: its x extent is across the jaws
+    assert sim.cell.state.vise_opening == pytest.approx(float(hi[0] - lo[0]), abs=1e-9)
+    assert sim.cell.state.vise_opening < cfg.vise.jaw_opening
 
 
 def test_the_vise_lets_go_of_the_kingpin_where_it_stands(sim: Simulation) -> None:
