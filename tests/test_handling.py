@@ -378,9 +378,26 @@ def test_an_aligned_axle_slides_into_the_hanger_and_ends_at_its_mate_pose(sim: S
         left.move_linear(_up(left.tcp_pose(), 0.05))
     with pytest.raises(ToolError, match="holds a part; use release"):
         left.gripper.open()  # its fingers are still on the mated axle
+    with pytest.raises(ToolError, match=f"already holds {axle}; release it first"):
+        left.gripper.grasp(hanger)  # nor can they close on another part
     left.gripper.release()
     with pytest.raises(CollisionError, match="tool-part"):
         left.move_linear(_up(left.tcp_pose(), 0.05))  # the fingers straddle the axle vertically
     back_off = Pose.from_matrix(left.tcp_pose().matrix() @ Pose(position=(0, 0, -0.06)).matrix())
     left.move_linear(back_off)  # out along the tool axis
     assert sim.cell.state.parts[axle].parent == f"part:{hanger}", "the axle stays in the hanger"
+
+
+def test_a_part_with_no_insertion_direction_is_not_inserted_and_says_why(sim: Simulation) -> None:
+    hanger, axle, tcp_start = _axle_before_the_hanger(sim)
+    sim.handler.step[axle] = sim.handler.step[axle].model_copy(update={"direction": None})
+    left = sim.workcell.robot("robot_left")
+    left.move_to(_up(tcp_start, 0.08))
+    left.move_linear(tcp_start)
+    with pytest.raises(InsertionError) as caught:
+        left.insert(hanger)
+    assert str(caught.value) == (
+        f"cannot insert {axle} into {hanger}: the assembly sequence gives it no insertion direction: "
+        "it is placed, not inserted"
+    )
+    assert sim.cell.state.parts[axle].kind == "tcp"

@@ -184,6 +184,14 @@ class InsertionError(WorkcellError):
             f"{angle_deg:.2f} degrees (lead-in tolerance {tolerance})"
         )
 
+    @classmethod
+    def because(cls, part: str, host: str, reason: str) -> InsertionError:
+        """The part cannot go in for ``reason`` (not a misalignment): "cannot insert P into H: reason"."""
+        exc = cls.__new__(cls)
+        exc.part, exc.host, exc.offset_mm, exc.angle_deg = part, host, 0.0, 0.0
+        WorkcellError.__init__(exc, f"cannot insert {part} into {host}: {reason}")
+        return exc
+
 
 class HostError(InsertionError):
     """``insert(host)`` named a host the part does not go into; the message names the right one."""

@@ -85,7 +85,7 @@ class Handler:
         """Close the mounted tool on ``part`` if it can hold it and it lies between the fingers."""
         tool = self._tool(robot)
         self._known_part(part)
-        if (held := self.holding(tool)) is not None:
+        if (held := self.holding(tool) or self.sim.cell.state.gripping.get(tool)) is not None:
             raise ToolError(f"{tool} already holds {held}; release it first")
         self._can_hold(tool, part)
         tcp = self.sim.cell.tcp(tool)
@@ -210,7 +210,11 @@ class Handler:
     def _axis(self, part: str, host: str, assembly_to_world: Mat) -> NDArray[np.float64]:
         step = self.step.get(part)
         if step is None or step.direction is None:
-            raise InsertionError(part, host, 0.0, 0.0, "no insertion direction known for this part")
+            raise InsertionError.because(
+                part,
+                host,
+                "the assembly sequence gives it no insertion direction: it is placed, not inserted",
+            )
         return np.asarray(assembly_to_world[:3, :3] @ np.asarray(step.direction), dtype=float)
 
     def insert(
