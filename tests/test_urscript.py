@@ -333,12 +333,22 @@ def test_cycle_time_halves_with_double_speed_and_four_times_acceleration(
 
 
 def test_blend_radius_only_between_motions(partial: RunRecord, layout: Layout) -> None:
+    """The option's radius blends motions into the next; a planned move's via points keep the blend
+    the simulator checked free for them."""
     export = export_urscript(partial, layout, UrOptions(blend_radius=0.01))
+    vias = {
+        tuple(round(v, 8) for v in via.joints): via.blend
+        for s in partial.steps
+        for e in s.log
+        for via in e.via
+    }
     blended = 0
     for text in export.programs.values():
         statements = parse(text).statements
         for s, after in zip(statements, [*statements[1:], None], strict=True):
-            if s.kind in ("movej", "movel"):
+            if s.kind == "movej" and tuple(round(v, 8) for v in s.values) in vias:
+                assert s.r == vias[tuple(round(v, 8) for v in s.values)]
+            elif s.kind in ("movej", "movel"):
                 between = after is not None and after.kind in ("movej", "movel")
                 assert s.r == (0.01 if between else 0.0)
                 blended += between
