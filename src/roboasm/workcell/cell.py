@@ -31,6 +31,9 @@ PENETRATION_TOLERANCE = 5e-4
 
 Mat = NDArray[np.float64]
 JointsLike = Sequence[float] | NDArray[np.float64]
+_UNSKIPPABLE = 2
+"""Motions of this many waypoints or fewer are checked at every one anyway (the first and the last
+always are): they get no contact margin, whose near pairs would only cost."""
 
 
 @dataclass(frozen=True)
@@ -284,7 +287,7 @@ class Cell:
         flanges: Any = [None] * len(points)
         if chain.tools or chain.parts:
             flanges = self._index.bases[robot] @ kinematics.forward(array)
-        with self._only_moving(robot) as moving, self._margin(moving):
+        with self._only_moving(robot) as moving, self._margin(moving, len(points) > _UNSKIPPABLE):
             moved = sweep.travel(array, self._carried_radius(robot, moving))
             k = 0
             while True:
@@ -304,14 +307,16 @@ class Cell:
         )
 
     @contextmanager
-    def _margin(self, moving: NDArray[np.bool_]) -> Iterator[None]:
-        """While a motion is checked, the moving geoms report forbidden pairs within :data:`sweep.MARGIN`."""
-        saved, bodies = (
-            (self.model.geom_margin.copy(), self.model.body_margin.copy()),
-            self.model.geom_bodyid[moving],
-        )
+    def _margin(self, moving: NDArray[np.bool_], wanted: bool = True) -> Iterator[None]:
+        """While a motion is checked, the moving geoms report forbidden pairs within :data:`sweep.MARGIN`
+        (unless not ``wanted``: a motion with no waypoint to skip)."""
+        if not wanted:
+            yield
+            return
+        saved = (self.model.geom_margin.copy(), self.model.body_margin.copy())
         self.model.geom_margin[moving] = sweep.MARGIN
-        self.model.body_margin[bodies] = sweep.MARGIN  # the broadphase tests bodies with their own margin
+        # the broadphase tests bodies with their own margin, compiled from their geoms'
+        self.model.body_margin[self.model.geom_bodyid[moving]] = sweep.MARGIN
         try:
             yield
         finally:
