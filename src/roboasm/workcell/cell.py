@@ -287,15 +287,16 @@ class Cell:
         flanges: Any = [None] * len(points)
         if chain.tools or chain.parts:
             flanges = self._index.bases[robot] @ kinematics.forward(array)
-        with self._only_moving(robot) as moving, self._margin(moving, len(points) > _UNSKIPPABLE):
-            moved = sweep.travel(array, self._carried_radius(robot, moving))
+        skips = len(points) > _UNSKIPPABLE
+        with self._only_moving(robot) as moving, self._margin(moving, skips):
+            moved = sweep.travel(array, self._carried_radius(robot, moving)) if skips else None
             k = 0
             while True:
                 self._set_joints(robot, points[k], chain, flanges[k])
                 hits, clearance = self._contacts()
                 if hits or k == len(points) - 1:
                     break
-                k = sweep.next_check(moved, k, clearance)
+                k = k + 1 if moved is None else sweep.next_check(moved, k, clearance)
         if not hits:
             self._commit_joints(robot, points[-1])
             return
@@ -324,7 +325,7 @@ class Cell:
 
     def _carried_radius(self, robot: str, moving: NDArray[np.bool_]) -> float:
         """Radius (m) of the ball around the flange origin that holds the tool and what it carries."""
-        carried = moving & ~self._index.geoms_of([f"{robot}/"])
+        carried = moving & ~self._index.robot_geoms[robot]
         if not carried.any():
             return 0.0
         offsets = np.linalg.norm(self.data.geom_xpos[carried] - self.flange(robot)[:3, 3], axis=1)

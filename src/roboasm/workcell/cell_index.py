@@ -8,6 +8,7 @@ addresses of arms, fingers, vise jaws and free bodies, each geom's *object* (``r
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -55,6 +56,11 @@ class CellIndex:
         for a, b in pairs:
             self.design_contacts.setdefault(a, set()).add(b)
             self.design_contacts.setdefault(b, set()).add(a)
+
+    @cached_property
+    def robot_geoms(self) -> dict[str, NDArray[np.bool_]]:
+        """Per robot, the mask of its own geoms (links and base)."""
+        return {robot: self.geoms_of([f"{robot}/"]) for robot in self.bases}
 
     def geoms_of(self, prefixes: Sequence[str]) -> NDArray[np.bool_]:
         """Mask of the geoms whose object is named ``p`` or starts with ``p`` for any prefix."""
