@@ -67,16 +67,21 @@ def test_move_to_goes_around_the_parked_tool(parked: Simulation) -> None:
         assert min(np.max(np.abs(np.array(q) - via.joints)) for q in entry.joint_path) < 1e-9
 
 
-def test_the_planned_path_is_free_at_four_times_finer_resolution(parked: Simulation) -> None:
-    start = parked.snapshot()
-    parked.workcell.robot("robot_right").move_to(BESIDE)
-    path = np.array(parked.log[-1].joint_path)
-    parked.restore(start)
-    reach = kinematics.joint_reaches(tool_length=parked.tool_length("robot_right"))
-    with parked.cell.probe("robot_right") as check:
+def _assert_beside_is_reached_on_a_free_path(sim: Simulation) -> None:
+    """robot_right's move_to(BESIDE), re-checked from where it started at 1 mm (4x finer than run)."""
+    start = sim.snapshot()
+    sim.workcell.robot("robot_right").move_to(BESIDE)
+    path = np.array(sim.log[-1].joint_path)
+    sim.restore(start)
+    reach = kinematics.joint_reaches(tool_length=sim.tool_length("robot_right"))
+    with sim.cell.probe("robot_right") as check:
         for a, b in itertools.pairwise(path):
             for q in kinematics.joint_path(a, b, motion.STEP / 4, reach):
                 assert check(q) is None, q
+
+
+def test_the_planned_path_is_free_at_four_times_finer_resolution(parked: Simulation) -> None:
+    _assert_beside_is_reached_on_a_free_path(parked)
 
 
 def test_a_search_that_steps_over_the_obstacle_is_checked_and_searched_again(layout: Layout) -> None:
@@ -85,14 +90,7 @@ def test_a_search_that_steps_over_the_obstacle_is_checked_and_searched_again(lay
     coarse = layout.config.motion.model_copy(update={"resolution": 5.0})
     sim = Simulation(dataclasses.replace(layout, config=layout.config.model_copy(update={"motion": coarse})))
     sim.workcell.robot("robot_left").move_to(PARKED)
-    start = sim.snapshot()
-    sim.workcell.robot("robot_right").move_to(BESIDE)
-    path = np.array(sim.log[-1].joint_path)
-    sim.restore(start)
-    reach = kinematics.joint_reaches(tool_length=sim.tool_length("robot_right"))
-    with sim.cell.probe("robot_right") as check:
-        for a, b in itertools.pairwise(path):
-            assert all(check(q) is None for q in kinematics.joint_path(a, b, motion.STEP / 4, reach))
+    _assert_beside_is_reached_on_a_free_path(sim)
 
 
 def test_planned_moves_are_the_same_every_time(layout: Layout) -> None:
