@@ -3,7 +3,9 @@ reachability report (prints figures).
 
 Run: ``.venv/bin/python benchmarks/bench_cell.py``. Prints the rate of checked motions with and
 without the clearance skips of :mod:`roboasm.workcell.sweep` (the figure before them), and the
-time of one planned move.
+time of one planned move. The motions are joint moves at the cell's own resolution
+(:func:`~roboasm.workcell.motion.joint_waypoints`, no point moving more than 4 mm between two
+waypoints), each run five times.
 """
 
 from __future__ import annotations
@@ -14,10 +16,11 @@ from pathlib import Path
 import numpy as np
 
 from roboasm.workcell import cell as cell_module
-from roboasm.workcell import sweep
+from roboasm.workcell import motion, sweep
 from roboasm.workcell.sim import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
+_REPEATS = 5
 
 
 def _every_waypoint(moved: np.ndarray, k: int, clearance: float) -> int:
@@ -61,24 +64,30 @@ def main() -> None:
     start = cell.state.copy_deep()
     for robot, label in (("robot_right", "bare flange"), ("robot_left", "carrying its gripper")):
         home = np.array(cell.state.joints[robot])
-        waypoints = home + np.linspace(0, 1, 2000)[:, None] * np.array([0.6, 0.2, -0.3, 0.3, 0.5, 1.0])
+        goal = home + np.array([0.6, 0.2, -0.3, 0.3, 0.5, 1.0])
+        waypoints = motion.joint_waypoints(home, goal, sim.tool_length(robot))
         for how, step in (("every waypoint", _every_waypoint), ("clearance skips", sweep.next_check)):
             cell_module.sweep = _Sweep(step)  # type: ignore[assignment]
-            t0 = time.perf_counter()
-            cell.check_motion(robot, waypoints)
-            dt = time.perf_counter() - t0
+            dt = 0.0
+            for _ in range(_REPEATS):
+                t0 = time.perf_counter()
+                cell.check_motion(robot, waypoints)
+                dt += (time.perf_counter() - t0) / _REPEATS
+                cell.apply(start)
             rate = len(waypoints) / dt
             print(
-                f"check_motion, {label}, {how}: {len(waypoints)} waypoints, {dt * 1e3:.0f} ms, {rate:,.0f}/s"
+                f"check_motion, {label}, {how}: {len(waypoints)} waypoints, {dt * 1e3:.1f} ms, {rate:,.0f}/s"
             )
-            cell.apply(start)
         cell_module.sweep = sweep
     _planned(sim)
-    t0 = time.perf_counter()
-    for _ in range(2000):
-        cell.hits()
-    dt = time.perf_counter() - t0
-    print(f"mj_collision + vectorised filter alone: {dt / 2000 * 1e6:.1f} us/waypoint")
+    home = np.array(cell.state.joints["robot_left"])
+    states = home + np.random.default_rng(0).uniform(-0.5, 0.5, (2000, 6))
+    with cell.probe("robot_left") as check:
+        t0 = time.perf_counter()
+        for q in states:
+            check(q)
+        dt = time.perf_counter() - t0
+    print(f"one planner validity check (probe, arm carrying its gripper): {dt / 2000 * 1e6:.1f} us")
     from roboasm.workcell.reach import reachability
 
     report = reachability(sim.layout)

@@ -13,7 +13,6 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -31,6 +30,8 @@ PENETRATION_TOLERANCE = 5e-4
 
 Mat = NDArray[np.float64]
 JointsLike = Sequence[float] | NDArray[np.float64]
+_Filter = tuple[NDArray[np.bool_], tuple[NDArray[np.int64], NDArray[np.int64]] | None]
+"""The geoms that move in a motion, and the collision bit masks for it (see :func:`_filter_bits`)."""
 _UNSKIPPABLE = 2
 """Motions of this many waypoints or fewer are checked at every one anyway (the first and the last
 always are): they get no contact margin, whose near pairs would only cost."""
@@ -76,9 +77,12 @@ class Cell:
         self.data = mujoco.MjData(self.model)
         self._mj = mujoco
         self._index = CellIndex(self.model, layout)
+        self._contype = self.model.geom_contype.copy()
+        self._conaffinity = self.model.geom_conaffinity.copy()
+        self._filters: dict[tuple[frozenset[frozenset[str]], tuple[str, ...]], _Filter] = {}
         self.state = initial_state(layout) if state is None else state
         self._allowed: frozenset[frozenset[str]] = frozenset()
-        self._allowed_cache: NDArray[np.bool_] | None = None
+        self._allowed_cache: tuple[NDArray[np.bool_], list[list[bool]]] | None = None
         self.apply(self.state)
 
     # --- poses ------------------------------------------------------------------------------
@@ -162,20 +166,25 @@ class Cell:
     def _contacts(self) -> tuple[list[Hit], float]:
         """Forbidden contacts, and how far any moving point may travel before a new one can appear:
         the smallest gap of a forbidden pair MuJoCo reported within the margin, plus the
-        tolerance; the margin if none was (see :mod:`sweep`)."""
+        tolerance; the margin if none was (see :mod:`sweep`).
+
+        Plain Python over the contact list: a checked waypoint reports a handful of contacts,
+        where each numpy call would cost more than the loop.
+        """
         self._mj.mj_collision(self.model, self.data)
-        n = self.data.ncon
-        if n == 0:
+        if self.data.ncon == 0:
             return [], sweep.MARGIN
-        geoms = np.asarray(self.data.contact.geom[:n])
-        dist = np.asarray(self.data.contact.dist[:n])
-        objs = self._index.geom_object[geoms]
-        forbidden = ~self._allowed_matrix()[objs[:, 0], objs[:, 1]]
-        bad = np.flatnonzero((dist < -PENETRATION_TOLERANCE) & forbidden)
-        names = self._index.objects
-        hits = [self._hit(names[objs[k, 0]], names[objs[k, 1]], float(-dist[k])) for k in bad]
-        gaps = dist[forbidden] + PENETRATION_TOLERANCE
-        return hits, float(min(sweep.MARGIN, gaps.min(initial=sweep.MARGIN)))
+        contact, objects = self.data.contact, self._index.geom_objects
+        allowed, names = self._allowed_rows(), self._index.objects
+        hits, clearance = [], sweep.MARGIN
+        for (g1, g2), dist in zip(contact.geom.tolist(), contact.dist.tolist(), strict=True):
+            a, b = objects[g1], objects[g2]
+            if allowed[a][b]:
+                continue
+            if dist < -PENETRATION_TOLERANCE:
+                hits.append(self._hit(names[a], names[b], -dist))
+            clearance = min(clearance, dist + PENETRATION_TOLERANCE)
+        return hits, clearance
 
     def _hit(self, a: str, b: str, depth: float) -> Hit:
         ca, cb = self._category(a), self._category(b)
@@ -204,8 +213,15 @@ class Cell:
 
     def _allowed_matrix(self) -> NDArray[np.bool_]:
         if self._allowed_cache is None:
-            self._allowed_cache = self._index.allowed_matrix(self._allowed)
-        return self._allowed_cache
+            matrix = self._index.allowed_matrix(self._allowed)
+            self._allowed_cache = matrix, matrix.tolist()
+        return self._allowed_cache[0]
+
+    def _allowed_rows(self) -> list[list[bool]]:
+        """:meth:`_allowed_matrix` as nested lists, for lookups one contact at a time."""
+        self._allowed_matrix()
+        assert self._allowed_cache is not None
+        return self._allowed_cache[1]
 
     def _allowed_pairs(self) -> set[frozenset[str]]:
         """Contacts that are part of the state: tool on flange, part in fingers, part at rest."""
@@ -249,10 +265,10 @@ class Cell:
         self, robot: str, waypoints: Iterable[Sequence[float]], extra: Iterable[frozenset[str]] = ()
     ) -> None:
         """Run ``robot`` through ``waypoints``; on the first forbidden contact restore and raise."""
-        start, allowed = self.state.copy_deep(), self.allowed
+        allowed = self.allowed
         self.allowed = allowed | set(extra)
         try:
-            self._run(robot, [tuple(float(v) for v in q) for q in waypoints], start)
+            self._run(robot, np.array(list(waypoints), dtype=float).reshape(-1, 6))
         finally:
             self.allowed = allowed
 
@@ -262,14 +278,14 @@ class Cell:
         forbidden contact with the robot at ``q`` and what it carries (None if free).
 
         The same rules as :meth:`check_motion` (allowed pairs, only the robot's own geoms moving);
-        afterwards the cell is exactly as it was.
+        afterwards the cell is exactly as it was (the state is never touched; only MuJoCo's copy
+        of it moves).
         """
-        start, chain = self.state.copy_deep(), self._chain(robot)
-        base, carries = self._index.bases[robot], bool(chain.tools or chain.parts)
+        chain = self._chain(robot)
 
         def check(q: JointsLike) -> Hit | None:
             joints = np.asarray(q, dtype=float)
-            self._set_joints(robot, joints, chain, base @ kinematics.forward(joints) if carries else None)
+            self._set_joints(robot, joints, chain, self._carried_at(robot, chain, joints))
             hits = self.hits()
             return max(hits, key=lambda h: h.depth) if hits else None
 
@@ -277,22 +293,22 @@ class Cell:
             with self._only_moving(robot):
                 yield check
         finally:
-            self.apply(start)
+            self.apply(self.state)
 
-    def _run(self, robot: str, points: list[tuple[float, ...]], start: CellState) -> None:
-        """Check ``points`` in order, skipping those the last clearance proves free (:mod:`sweep`)."""
-        if not points:
+    def _run(self, robot: str, points: NDArray[np.float64]) -> None:
+        """Check ``points`` (n, 6) in order, skipping those the last clearance proves free
+        (:mod:`sweep`). The state changes only when all are free; MuJoCo's copy is restored from it
+        on a collision."""
+        if not len(points):
             return
-        chain, array = self._chain(robot), np.array(points)
-        flanges: Any = [None] * len(points)
-        if chain.tools or chain.parts:
-            flanges = self._index.bases[robot] @ kinematics.forward(array)
+        chain = self._chain(robot)
+        carried = self._carried_qpos(robot, chain, points)
         skips = len(points) > _UNSKIPPABLE
         with self._only_moving(robot) as moving, self._margin(moving, skips):
-            moved = sweep.travel(array, self._carried_radius(robot, moving)) if skips else None
+            moved = sweep.travel(points, self._carried_radius(robot, moving)) if skips else None
             k = 0
             while True:
-                self._set_joints(robot, points[k], chain, flanges[k])
+                self._set_joints(robot, points[k], chain, carried[k])
                 hits, clearance = self._contacts()
                 if hits or k == len(points) - 1:
                     break
@@ -301,11 +317,10 @@ class Cell:
             self._commit_joints(robot, points[-1])
             return
         worst = max(hits, key=lambda h: h.depth)
-        self.apply(start)
+        self.apply(self.state)
         fraction = k / max(1, len(points) - 1)
-        raise CollisionError(
-            worst.a, worst.b, worst.kind, worst.depth, fraction, joints=points[k], robot=robot
-        )
+        joints = tuple(points[k].tolist())
+        raise CollisionError(worst.a, worst.b, worst.kind, worst.depth, fraction, joints=joints, robot=robot)
 
     @contextmanager
     def _margin(self, moving: NDArray[np.bool_], wanted: bool = True) -> Iterator[None]:
@@ -333,45 +348,84 @@ class Cell:
 
     @contextmanager
     def _only_moving(self, robot: str) -> Iterator[NDArray[np.bool_]]:
-        """While ``robot`` moves, only its links, tool and carried parts can make new contacts.
+        """While ``robot`` moves, only its links, tool and carried parts can make new contacts, and
+        only pairs that are not allowed are worth a narrow-phase test.
 
-        Every other geom gets ``conaffinity = 0``: pairs of two such geoms are never tested, so
-        parts resting in the tray cost nothing per waypoint; moving geoms still meet everything.
+        MuJoCo tests two geoms when ``contype`` of one shares a bit with ``conaffinity`` of the
+        other (:func:`_filter_bits`): still geoms get ``conaffinity = 0``, so two of them are never
+        tested (parts resting in the tray cost nothing per waypoint); moving geoms meet every
+        object they may not touch and skip those they may (a tool on its own flange, a part in its
+        fingers), so the filter over ``data.contact`` sees the same forbidden pairs as before.
         """
-        saved = self.model.geom_conaffinity.copy()
+        saved = self.model.geom_contype.copy(), self.model.geom_conaffinity.copy()
         mounted = [f"tool/{t}" for t, p in self.state.tools.items() if p.robot == robot]
         carried = [f"part/{p}" for p in self._carried_by(robot)]
-        moving = self._index.geoms_of([f"{robot}/", *mounted, *carried])
-        self.model.geom_conaffinity[~moving] = 0
+        moving, bits = self._filter(self._allowed, (f"{robot}/", *mounted, *carried))
+        if bits is None:
+            self.model.geom_conaffinity[~moving] = 0
+        else:
+            self.model.geom_contype[:], self.model.geom_conaffinity[:] = bits
         try:
             yield moving
         finally:
-            self.model.geom_conaffinity[:] = saved
+            self.model.geom_contype[:], self.model.geom_conaffinity[:] = saved
 
-    def _set_joints(self, robot: str, q: JointsLike, chain: _Chain, flange: Mat | None) -> None:
-        """Move one robot and everything hanging off it (fast path: state is written at the end)."""
-        self.data.qpos[self._index.arm_qpos[robot]] = q
-        if flange is None:
-            self._mj.mj_kinematics(self.model, self.data)
-            return
-        for tool in chain.tools:
-            self._write_free(self._index.tool_qpos[tool], flange @ chain.rel[f"tool/{tool}"])
-        for part in chain.parts:
-            self._write_free(self._index.part_qpos[part], flange @ chain.rel[f"part/{part}"])
+    def _filter(self, allowed: frozenset[frozenset[str]], movers: tuple[str, ...]) -> _Filter:
+        """The moving geoms' mask and the :func:`_filter_bits` for them (kept per allowed set and
+        movers: a cell meets few combinations of what moves and what may touch)."""
+        key = (allowed, movers)
+        if key not in self._filters:
+            moving = self._index.geoms_of(movers)
+            colliding = (self._contype != 0) | (self._conaffinity != 0)
+            matrix = self._index.allowed_matrix(allowed)
+            self._filters[key] = moving, _filter_bits(self._index.geom_object, moving, colliding, matrix)
+        return self._filters[key]
+
+    def _set_joints(self, robot: str, q: JointsLike, chain: _Chain, carried: NDArray[np.float64]) -> None:
+        """Move one robot and everything hanging off it (fast path: state is written at the end).
+
+        ``carried``: the free-joint coordinates of the chain's bodies, (bodies, 7), from
+        :meth:`_carried_qpos`.
+        """
+        qpos = self.data.qpos
+        qpos[self._index.arm_qpos[robot]] = q
+        for adr, coordinates in zip(chain.qpos, carried, strict=True):
+            qpos[adr : adr + 7] = coordinates
         self._mj.mj_kinematics(self.model, self.data)
+
+    def _carried_qpos(self, robot: str, chain: _Chain, joints: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Free-joint coordinates (position, quaternion) of each body of ``chain`` with ``robot`` at
+        each row of ``joints``: shape (len(joints), bodies, 7); computed for a whole motion at once."""
+        if not chain.qpos:
+            return np.empty((len(joints), 0, 7))
+        flanges = self._index.bases[robot] @ kinematics.forward(joints)
+        poses = flanges[:, None] @ chain.rel
+        return np.concatenate([poses[..., :3, 3], _quaternions(poses[..., :3, :3])], axis=-1)
+
+    def _carried_at(self, robot: str, chain: _Chain, joints: NDArray[np.float64]) -> NDArray[np.float64]:
+        """:meth:`_carried_qpos` at one configuration, (bodies, 7): MuJoCo's own conversion per body
+        (a batch conversion of one matrix costs more than it saves)."""
+        out = np.empty((len(chain.qpos), 7))
+        if not chain.qpos:
+            return out
+        poses = self._index.bases[robot] @ kinematics.forward(joints) @ chain.rel
+        out[:, :3] = poses[:, :3, 3]
+        for row, pose in zip(out, poses, strict=True):
+            self._mj.mju_mat2Quat(row[3:], pose[:3, :3].ravel())
+        return out
 
     def _chain(self, robot: str) -> _Chain:
         """What moves with ``robot`` and where it sits relative to the flange, for this motion."""
         inv = np.linalg.inv(self.flange(robot))
         tools = [t for t, p in self.state.tools.items() if p.robot == robot]
         parts = self._carried_by(robot)
-        rel = {f"tool/{t}": inv @ self.tool_frame(t) for t in tools}
-        rel |= {f"part/{p}": inv @ self.part_pose(p) for p in parts}
-        return _Chain(tools, parts, rel)
+        frames = [self.tool_frame(t) for t in tools] + [self.part_pose(p) for p in parts]
+        qpos = [self._index.tool_qpos[t] for t in tools] + [self._index.part_qpos[p] for p in parts]
+        return _Chain(qpos, np.array([inv @ f for f in frames]).reshape(-1, 4, 4))
 
-    def _commit_joints(self, robot: str, q: Sequence[float]) -> None:
+    def _commit_joints(self, robot: str, q: NDArray[np.float64]) -> None:
         joints = dict(self.state.joints)
-        joints[robot] = tuple(float(v) for v in q)  # type: ignore[assignment]
+        joints[robot] = tuple(q.tolist())
         self.state = self.state.model_copy(update={"joints": joints})
 
     def _carried_by(self, robot: str) -> list[str]:
@@ -391,8 +445,63 @@ class Cell:
 
 @dataclass(frozen=True)
 class _Chain:
-    """The tools and parts a robot carries, with their poses relative to its flange."""
+    """The tools and parts a robot carries: their free joints' qpos addresses and their poses
+    relative to its flange, (bodies, 4, 4), in the same order."""
 
-    tools: list[str]
-    parts: list[str]
-    rel: dict[str, Mat]
+    qpos: list[int]
+    rel: NDArray[np.float64]
+
+
+def _quaternions(r: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Unit quaternions (w, x, y, z) of rotation matrices (..., 3, 3), by Shepperd's method: each
+    row of the symmetric 4x4 form is 4 q_k q; the one of the largest q_k is taken, so the result
+    is exact at half turns too (a tool pointing down)."""
+    m = r.reshape(-1, 3, 3)
+    m00, m01, m02 = m[:, 0, 0], m[:, 0, 1], m[:, 0, 2]
+    m10, m11, m12 = m[:, 1, 0], m[:, 1, 1], m[:, 1, 2]
+    m20, m21, m22 = m[:, 2, 0], m[:, 2, 1], m[:, 2, 2]
+    rows = np.array(
+        [
+            [1 + m00 + m11 + m22, m21 - m12, m02 - m20, m10 - m01],
+            [m21 - m12, 1 + m00 - m11 - m22, m01 + m10, m02 + m20],
+            [m02 - m20, m01 + m10, 1 - m00 + m11 - m22, m12 + m21],
+            [m10 - m01, m02 + m20, m12 + m21, 1 - m00 - m11 + m22],
+        ]
+    )
+    pick = np.argmax(np.stack([rows[k, k] for k in range(4)]), axis=0)
+    q: NDArray[np.float64] = rows[pick, :, np.arange(len(m))]
+    unit: NDArray[np.float64] = (q / np.linalg.norm(q, axis=1, keepdims=True)).reshape(*r.shape[:-2], 4)
+    return unit
+
+
+_FILTER_BITS = 31
+"""Bits of MuJoCo's ``contype``/``conaffinity`` masks (int32) that keep them positive."""
+
+
+def _filter_bits(
+    geom_object: NDArray[np.int64],
+    moving: NDArray[np.bool_],
+    colliding: NDArray[np.bool_],
+    allowed: NDArray[np.bool_],
+) -> tuple[NDArray[np.int64], NDArray[np.int64]] | None:
+    """``contype`` and ``conaffinity`` per geom so that MuJoCo tests exactly the moving-moving and
+    moving-still geom pairs whose objects are not ``allowed`` to touch (None if the objects that need
+    a bit of their own do not fit in the mask; then only still-still pairs are dropped).
+
+    Bit 0 is shared by every still object allowed with no moving one; each moving object, and each
+    still object allowed with some moving one, gets a bit of its own. A moving geom's affinity is
+    the bits of every object it may not touch; a still geom has none.
+    """
+    movers = np.unique(geom_object[moving & colliding])
+    partners = np.flatnonzero(allowed[movers].any(axis=0))
+    own = np.union1d(movers, partners)
+    if len(own) + 1 > _FILTER_BITS:
+        return None
+    bit = np.ones(len(allowed), dtype=np.int64)
+    bit[own] = np.left_shift(1, np.arange(1, len(own) + 1))
+    meets = 1 | np.bitwise_or.reduce(np.where(allowed[movers][:, own], 0, bit[own]), axis=1)
+    affinity = np.zeros(len(allowed), dtype=np.int64)
+    affinity[movers] = meets
+    contype = np.where(colliding, bit[geom_object], 0)
+    conaffinity = np.where(colliding & moving, affinity[geom_object], 0)
+    return contype, conaffinity

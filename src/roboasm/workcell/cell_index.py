@@ -49,6 +49,8 @@ class CellIndex:
         self.part_qpos = {p.id: jnt(f"part/{p.id}") for p in layout.assembly.parts}
         self.jaw_qpos = np.array([jnt("vise/jaw+"), jnt("vise/jaw-")])
         self.objects, self.geom_object = _objects(model)
+        self.geom_objects: list[int] = self.geom_object.tolist()
+        """:attr:`geom_object` as a list, for lookups one contact at a time."""
         self.object_id = {name: k for k, name in enumerate(self.objects)}
         self.design_contacts: dict[str, set[str]] = {}
         pairs = {(c.a, c.b) for c in layout.assembly.contacts}
@@ -64,8 +66,8 @@ class CellIndex:
 
     def geoms_of(self, prefixes: Sequence[str]) -> NDArray[np.bool_]:
         """Mask of the geoms whose object is named ``p`` or starts with ``p`` for any prefix."""
-        names = [self.objects[k] for k in self.geom_object]
-        return np.array([any(n == p or n.startswith(p) for p in prefixes) for n in names], dtype=bool)
+        named = [any(n == p or n.startswith(p) for p in prefixes) for n in self.objects]
+        return np.array(named, dtype=bool)[self.geom_object]
 
     def allowed_matrix(self, pairs: Iterable[frozenset[str]]) -> NDArray[np.bool_]:
         n = len(self.objects)

@@ -67,6 +67,7 @@ _COINCIDENT = 1e-7
 
 _COS_ALPHA = np.array([0.0, 1.0, 1.0, 0.0, 0.0, 1.0])
 _SIN_ALPHA = np.array([1.0, 0.0, 0.0, 1.0, -1.0, 0.0])
+_CA, _SA = tuple(_COS_ALPHA.tolist()), tuple(_SIN_ALPHA.tolist())
 
 
 @dataclass(frozen=True)
@@ -181,8 +182,42 @@ def link_frames(q: ArrayLike, params: URParams = UR10E) -> Float:
 
 
 def forward(q: ArrayLike, params: URParams = UR10E) -> Float:
-    """Base-to-flange pose: (4, 4) for q of shape (6,), (..., 4, 4) for q of shape (..., 6)."""
-    return link_frames(q, params)[..., 6, :, :]
+    """Base-to-flange pose: (4, 4) for q of shape (6,), (..., 4, 4) for q of shape (..., 6).
+
+    One configuration is composed in plain float arithmetic (a dozen numpy calls on 4x4 arrays
+    cost several times more); a batch, vectorised through :func:`link_frames`.
+    """
+    j = np.asarray(q, dtype=np.float64)
+    if j.ndim != 1:
+        return link_frames(j, params)[..., 6, :, :]
+    return np.array(_forward_one(_joints(j).tolist(), params))
+
+
+def _forward_one(q: list[float], p: URParams) -> list[list[float]]:
+    """Base-to-flange pose of one configuration: the DH product, one frame at a time, as floats."""
+    ax = by = cz = 1.0  # the columns a, b, c and the origin t of the frame so far
+    ay = az = bx = bz = cx = cy = tx = ty = tz = 0.0
+    lengths, offsets = (0.0, p.a2, p.a3, 0.0, 0.0, 0.0), (p.d1, 0.0, 0.0, p.d4, p.d5, p.d6)
+    for qi, a, d, ca, sa in zip(q, lengths, offsets, _CA, _SA, strict=True):
+        c, s = math.cos(qi), math.sin(qi)
+        # columns of Rz(q) Tz(d) Tx(a) Rx(alpha): x = (c, s, 0), y = (-s ca, c ca, sa), z = (s sa, -c sa, ca)
+        tx, ty, tz = (
+            tx + a * (ax * c + bx * s) + d * cx,
+            ty + a * (ay * c + by * s) + d * cy,
+            tz + a * (az * c + bz * s) + d * cz,
+        )
+        nx = (ax * c + bx * s, ay * c + by * s, az * c + bz * s)
+        ny = (-ax * s + bx * c, -ay * s + by * c, -az * s + bz * c)
+        bx, by, bz, cx, cy, cz = (
+            ny[0] * ca + cx * sa,
+            ny[1] * ca + cy * sa,
+            ny[2] * ca + cz * sa,
+            -ny[0] * sa + cx * ca,
+            -ny[1] * sa + cy * ca,
+            -ny[2] * sa + cz * ca,
+        )
+        ax, ay, az = nx
+    return [[ax, bx, cx, tx], [ay, by, cy, ty], [az, bz, cz, tz], [0.0, 0.0, 0.0, 1.0]]
 
 
 def branch_of(q: ArrayLike, params: URParams = UR10E) -> int:
