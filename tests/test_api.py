@@ -58,7 +58,8 @@ def test_the_reference_for_prompts_is_generated_from_the_api() -> None:
     assert "insert(host: str, distance: float | None = None) -> None" in text
     assert "class UnreachableError(MotionError)" in text and "MotionException = MotionError" in text
     assert "class PartInfo:" in text and "compose(other: Pose) -> Pose" in text
-    assert render_reference() == text, "deterministic, so prompts are byte-identical prefixes"
+    again = render_reference.__wrapped__()  # rendered anew, not the cached text
+    assert again == text, "deterministic, so prompts are byte-identical prefixes"
 
 
 def test_the_reference_states_the_thread_start_the_workcell_uses() -> None:

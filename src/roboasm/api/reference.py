@@ -6,6 +6,7 @@ Script Generation Agent's reference changes with it.
 
 from __future__ import annotations
 
+import functools
 import inspect
 import json
 import types as pytypes
@@ -133,8 +134,10 @@ def _errors() -> list[str]:
     return [*lines, "MotionException = MotionError  # the paper's name"]
 
 
+@functools.cache
 def render_reference() -> str:
-    """The whole reference as Python-like text: commands, data types, Pose, errors."""
+    """The whole reference as Python-like text: commands, data types, Pose, errors (rendered once
+    per process: it follows from the code alone)."""
     parts = [
         "# Workcell API reference (from roboasm.api: `from roboasm.api import ...`)",
         f"# {_doc(commands)}",

@@ -48,7 +48,8 @@ class ArmModel:
         self._base_inv = np.linalg.inv(base)
 
     def flange_target(self, tcp_world: Mat, flange_to_tcp: Mat) -> Mat:
-        """The flange pose, in the base frame, that puts the TCP at ``tcp_world``."""
+        """The flange pose, in the base frame, that puts the TCP at ``tcp_world`` (4, 4), or
+        at each of a stack of them (n, 4, 4)."""
         return self._base_inv @ tcp_world @ np.linalg.inv(flange_to_tcp)
 
     def shoulder_distance(self, tcp_world: Mat) -> float:
@@ -69,7 +70,17 @@ def solve(
     arm: ArmModel, tcp_world: Mat, flange_to_tcp: Mat, q_ref: Sequence[float] | NDArray[np.float64]
 ) -> NDArray[np.float64]:
     """Joints that put the TCP at ``tcp_world``, nearest ``q_ref``; UnreachableError otherwise."""
-    target = arm.flange_target(tcp_world, flange_to_tcp)
+    return _nearest(arm, arm.flange_target(tcp_world, flange_to_tcp), tcp_world, flange_to_tcp, q_ref)
+
+
+def _nearest(
+    arm: ArmModel,
+    target: Mat,
+    tcp_world: Mat,
+    flange_to_tcp: Mat,
+    q_ref: Sequence[float] | NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """:func:`solve` for the flange ``target`` (base frame) of ``tcp_world``."""
     try:
         return np.asarray(kinematics.solve_nearest(target, np.asarray(q_ref, dtype=float), arm.params).q)
     except kinematics.IKError as exc:
@@ -105,8 +116,10 @@ def linear_waypoints(
     angle = _angle(start_tcp[:3, :3], end_tcp[:3, :3])
     n = max(1, math.ceil(max(distance / LINEAR_STEP, angle / LINEAR_ANGLE)))
     path = [np.asarray(q0, dtype=float)]
-    for k in range(1, n + 1):
-        q = solve(arm, _interpolate(start_tcp, end_tcp, k / n), flange_to_tcp, path[-1])
+    tcps = _line(start_tcp, end_tcp, n)
+    targets = arm.flange_target(tcps, flange_to_tcp)
+    for k, (tcp, target) in enumerate(zip(tcps, targets, strict=True), start=1):
+        q = _nearest(arm, target, tcp, flange_to_tcp, path[-1])
         jump = np.abs(q - path[-1])
         if float(jump.max()) > MAX_JUMP:
             raise SingularityError(arm.name, k, int(jump.argmax()) + 1, float(jump.max()))
@@ -119,23 +132,42 @@ def _angle(r0: Mat, r1: Mat) -> float:
     return math.acos(max(-1.0, min(1.0, cos)))
 
 
-def _interpolate(a: Mat, b: Mat, t: float) -> Mat:
-    """Position lerp and rotation slerp between two poses."""
-    qa, qb = Pose.from_matrix(a).quaternion, Pose.from_matrix(b).quaternion
-    out = np.eye(4)
-    out[:3, :3] = Pose(quaternion=_slerp(np.array(qa), np.array(qb), t)).rotation_matrix()
-    out[:3, 3] = (1 - t) * a[:3, 3] + t * b[:3, 3]
+def _line(a: Mat, b: Mat, n: int) -> NDArray[np.float64]:
+    """The poses at ``k / n`` of the way from ``a`` to ``b``, k = 1..n, (n, 4, 4): position lerp,
+    rotation slerp; computed at once for the whole line."""
+    t = np.arange(1, n + 1) / n
+    qa, qb = np.array(Pose.from_matrix(a).quaternion), np.array(Pose.from_matrix(b).quaternion)
+    out = np.zeros((n, 4, 4))
+    out[:, :3, :3] = _rotations(_slerp(qa, qb, t))
+    out[:, :3, 3] = (1 - t)[:, None] * a[:3, 3] + t[:, None] * b[:3, 3]
+    out[:, 3, 3] = 1.0
     return out
 
 
-def _slerp(qa: NDArray[np.float64], qb: NDArray[np.float64], t: float) -> tuple[float, float, float, float]:
+def _slerp(qa: NDArray[np.float64], qb: NDArray[np.float64], t: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Unit quaternions (len(t), 4) along the shorter arc from ``qa`` to ``qb`` (nearly equal ones
+    are lerped: the arc's sine would lose the digits)."""
     dot = float(qa @ qb)
     if dot < 0:
         qb, dot = -qb, -dot
     if dot > 0.9995:
-        q = qa + t * (qb - qa)
+        q = qa + t[:, None] * (qb - qa)
     else:
         theta = math.acos(dot)
-        q = (math.sin((1 - t) * theta) * qa + math.sin(t * theta) * qb) / math.sin(theta)
-    q = q / np.linalg.norm(q)
-    return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+        q = (np.sin((1 - t) * theta)[:, None] * qa + np.sin(t * theta)[:, None] * qb) / math.sin(theta)
+    unit: NDArray[np.float64] = q / np.linalg.norm(q, axis=1, keepdims=True)
+    return unit
+
+
+def _rotations(q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Rotation matrices (n, 3, 3) of unit quaternions (n, 4) (w, x, y, z), as
+    :meth:`Pose.rotation_matrix` gives them."""
+    w, x, y, z = q.T
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], axis=-1),
+            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], axis=-1),
+            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], axis=-1),
+        ],
+        axis=-2,
+    )
