@@ -193,7 +193,7 @@ def init(cad: Path, out: Path | None, workcell: Path | None) -> None:
 @click.argument("design", type=click.Path(path_type=Path))
 @click.option("--task", required=True, help='The task in plain words, e.g. "Assemble the skateboard truck".')
 @click.option("--llm", default=None, help=LLM_HELP)
-@click.option("--parallel", type=click.IntRange(1, 64), default=1, show_default=True, help="SGAs in flight.")
+@click.option("--parallel", type=click.IntRange(1, 64), default=1, show_default=True, help="Calls in flight.")
 @click.option("--max-attempts", type=click.IntRange(1, 50), default=5, show_default=True, help="Per subtask.")
 @click.option(
     "--max-calls", type=click.IntRange(1), default=500, show_default=True, help="Model calls in all."

@@ -31,7 +31,7 @@ class RunOptions(BaseModel):
     max_rollbacks: int = Field(
         default=2, ge=0, description="Earlier subtasks regenerated because of later ones."
     )
-    parallel: int = Field(default=1, ge=1, le=64, description="Script generations in flight at once.")
+    parallel: int = Field(default=1, ge=1, le=64, description="Model calls in flight at once.")
     pictures: bool = True
 
 

@@ -2,19 +2,22 @@
 
 The TDA's plan is verified first. Then, in plan order, each subtask's SGA writes a script that is
 judged (static checks, isolated run against the state the verified subtasks before it left,
-postconditions); its error goes back to it. With ``parallel > 1`` the first reply of every subtask
-is requested at once (bounded), and validation still goes in order against checkpointed states.
-A subtask that fails because an earlier script left a robot in its way rolls the run back to that
-earlier subtask, which is written again with that feedback (bounded). Every attempt and every
-verified subtask is written to the run store as it happens; the run stops on any stop condition
-and says why.
+postconditions); its error goes back to it. Model calls go through
+:class:`~roboasm.pipeline.requests.Requests`: the first reply of every subtask is requested ahead,
+at most ``parallel`` calls in flight and the subtask being validated served first, so even with one
+in flight the next reply is generated while a script is validated; validation still goes in order
+against checkpointed states. A subtask that fails because an earlier script left a robot in its
+way rolls the run back to that earlier subtask, which is written again with that feedback
+(bounded). Every attempt and every verified subtask is written to the run store as it happens;
+the run stops on any stop condition and says why.
 """
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future
 from dataclasses import dataclass, field
 
 from roboasm.agents.aliases import Aliases
@@ -30,6 +33,7 @@ from roboasm.pipeline.budget import MeteredProvider, RunOptions, StopConditionEr
 from roboasm.pipeline.context import build_facts
 from roboasm.pipeline.plan import demonstration
 from roboasm.pipeline.records import AttemptRecord, RunRecord
+from roboasm.pipeline.requests import Requests
 from roboasm.pipeline.rollback import culprit_of, rollback_note
 from roboasm.pipeline.store import RunStore, now
 from roboasm.types import Subtask
@@ -85,7 +89,7 @@ class Pipeline:
         self.facts = build_facts(layout)
         self.jobs: dict[int, _Job] = {}
         self.plan: list[Subtask] = []
-        self.pool = ThreadPoolExecutor(options.parallel) if options.parallel > 1 else None
+        self.requests = Requests(options.parallel)
 
     def run(self) -> RunRecord:
         """Plan if needed, then validate every subtask in order; the stored record at the end."""
@@ -98,8 +102,7 @@ class Pipeline:
         except (StopConditionError, ProviderError) as exc:
             self._finish("stopped", str(exc))
         finally:
-            if self.pool is not None:
-                self.pool.shutdown(wait=False, cancel_futures=True)
+            self.requests.close()
         return self.store.load()
 
     def _finish(self, status: str, reason: str) -> None:
@@ -163,19 +166,17 @@ class Pipeline:
         return self.jobs[position]
 
     def _prefetch(self, plan: list[Subtask], position: int) -> None:
-        """With a pool: every later pending subtask's first reply is requested now (bounded by the pool)."""
-        if self.pool is None:
-            return
+        """Every later pending subtask's first reply is requested now (served after the current one)."""
         for k in range(position, len(plan)):
             job = self._job(plan[k], k)
             if job.reply is None and job.reuse is None:
-                job.reply = self.pool.submit(_start, job, plan[k])
+                job.reply = self.requests.submit(k, functools.partial(_start, job, plan[k]))
 
-    def _first(self, job: _Job, subtask: Subtask) -> tuple[Reply, float]:
+    def _first(self, job: _Job, subtask: Subtask, position: int) -> tuple[Reply, float]:
         if job.reuse is not None:
             return Reply(text=f"```python\n{job.reuse}```\n", model="reused verified script"), 0.0
         if job.reply is None:
-            job.reply = _start(job, subtask)
+            job.reply = self.requests.submit(position, lambda: _start(job, subtask))
         return job.reply.result() if isinstance(job.reply, Future) else job.reply
 
     def _settle(self, subtask: Subtask, position: int, sim: Simulation) -> Failure | None:
@@ -203,11 +204,15 @@ class Pipeline:
                 raise StopConditionError(
                     f"the script put in place for {subtask.id} fails: {verdict.feedback}"
                 )
-            return self._next(job, subtask, attempt, verdict)
+            return self.requests.submit(position, lambda: self._next(job, subtask, attempt, verdict)).result()
 
         done = self.store.attempt_count(subtask.id)
         cycle = attempt_cycle(
-            lambda: self._first(job, subtask), judged, again, self.options.max_attempts, start=done + 1
+            lambda: self._first(job, subtask, position),
+            judged,
+            again,
+            self.options.max_attempts,
+            start=done + 1,
         )
         last = cycle[-1]
         assert last.passed or last.failure is not None, "a failed attempt always has its failure"
