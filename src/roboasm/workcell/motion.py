@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from roboasm.api.errors import JointLimitError, SingularityError, UnreachableError
 from roboasm.types import Pose
-from roboasm.workcell import kinematics
+from roboasm.workcell import ik_along, kinematics
 
 __all__ = [
     "LINEAR_ANGLE",
@@ -70,23 +70,20 @@ def solve(
     arm: ArmModel, tcp_world: Mat, flange_to_tcp: Mat, q_ref: Sequence[float] | NDArray[np.float64]
 ) -> NDArray[np.float64]:
     """Joints that put the TCP at ``tcp_world``, nearest ``q_ref``; UnreachableError otherwise."""
-    return _nearest(arm, arm.flange_target(tcp_world, flange_to_tcp), tcp_world, flange_to_tcp, q_ref)
-
-
-def _nearest(
-    arm: ArmModel,
-    target: Mat,
-    tcp_world: Mat,
-    flange_to_tcp: Mat,
-    q_ref: Sequence[float] | NDArray[np.float64],
-) -> NDArray[np.float64]:
-    """:func:`solve` for the flange ``target`` (base frame) of ``tcp_world``."""
+    target = arm.flange_target(tcp_world, flange_to_tcp)
     try:
         return np.asarray(kinematics.solve_nearest(target, np.asarray(q_ref, dtype=float), arm.params).q)
     except kinematics.IKError as exc:
-        pose = Pose.from_matrix(tcp_world)
-        reach = arm.params.wrist_reach + float(np.linalg.norm(flange_to_tcp[:3, 3])) + arm.params.d6
-        raise UnreachableError(arm.name, pose, arm.shoulder_distance(tcp_world), reach, exc.reason) from None
+        raise _unreachable(arm, tcp_world, flange_to_tcp, exc) from None
+
+
+def _unreachable(
+    arm: ArmModel, tcp_world: Mat, flange_to_tcp: Mat, exc: kinematics.IKError
+) -> UnreachableError:
+    """The model-facing error for a TCP target the IK could not reach."""
+    reach = arm.params.wrist_reach + float(np.linalg.norm(flange_to_tcp[:3, 3])) + arm.params.d6
+    pose = Pose.from_matrix(tcp_world)
+    return UnreachableError(arm.name, pose, arm.shoulder_distance(tcp_world), reach, exc.reason)
 
 
 def candidates(
@@ -117,9 +114,12 @@ def linear_waypoints(
     n = max(1, math.ceil(max(distance / LINEAR_STEP, angle / LINEAR_ANGLE)))
     path = [np.asarray(q0, dtype=float)]
     tcps = _line(start_tcp, end_tcp, n)
-    targets = arm.flange_target(tcps, flange_to_tcp)
-    for k, (tcp, target) in enumerate(zip(tcps, targets, strict=True), start=1):
-        q = _nearest(arm, target, tcp, flange_to_tcp, path[-1])
+    solutions = ik_along.nearest_along(arm.flange_target(tcps, flange_to_tcp), path[0], arm.params)
+    for k, tcp in enumerate(tcps, start=1):
+        try:
+            q = next(solutions)
+        except kinematics.IKError as exc:
+            raise _unreachable(arm, tcp, flange_to_tcp, exc) from None
         jump = np.abs(q - path[-1])
         if float(jump.max()) > MAX_JUMP:
             raise SingularityError(arm.name, k, int(jump.argmax()) + 1, float(jump.max()))
