@@ -110,3 +110,25 @@ def test_every_sga_of_a_run_shares_a_byte_identical_prefix(layout: Layout) -> No
     assert first[3] != second[3] and "Fasten" in second[3].content  # the behavior's own examples
     again = make_sga(BuiltinPlanner(), build_facts(layout), Behavior.PICK)
     assert again.history.messages() == first
+
+
+def test_a_runs_agents_of_one_behavior_start_alike_and_grow_apart(
+    layout: Layout, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The factory renders each behavior's context once; each agent appends to its own history."""
+    from roboasm.llm.base import Message
+    from roboasm.pipeline import agents
+
+    rendered: list[Behavior] = []
+    real = agents.sga_history
+    monkeypatch.setattr(
+        agents, "sga_history", lambda facts, b, *rest: rendered.append(b) or real(facts, b, *rest)
+    )
+    make = agents.SGAFactory(BuiltinPlanner(), build_facts(layout))
+    first, second, fasten = make(Behavior.PICK), make(Behavior.PICK), make(Behavior.FASTEN)
+    assert rendered == [Behavior.PICK, Behavior.FASTEN]
+    assert first.history.messages() == second.history.messages() != fasten.history.messages()
+    first.history.runtime.append(Message(role="user", content="first only"))
+    first.history.context.append(Message(role="user", content="first only"))
+    assert second.history.messages() == make(Behavior.PICK).history.messages()
+    assert len(first.history.messages()) == len(second.history.messages()) + 2

@@ -24,6 +24,10 @@ class History:
     context: list[Message] = field(default_factory=list)
     runtime: list[Message] = field(default_factory=list)
 
+    def copy(self) -> History:
+        """A history with the same messages in new lists (appending to one leaves the other)."""
+        return History(list(self.system), list(self.context), list(self.runtime))
+
     def messages(self) -> list[Message]:
         """Everything, in order, as it is sent."""
         return [*self.system, *self.context, *self.runtime]

@@ -115,13 +115,13 @@ class ScriptGenerationAgent:
         provider: Provider,
         facts: CellFacts,
         behavior: Behavior,
-        reference: str,
-        examples: Sequence[ExampleScript],
+        history: History,
         *,
         aliases: Aliases | None = None,
     ) -> None:
+        """``history``: the guidelines and context it starts from (:func:`sga_history`; its own copy)."""
         self.behavior, self.facts = behavior, facts
-        self.agent = Agent(provider, sga_history(facts, behavior, reference, examples), aliases)
+        self.agent = Agent(provider, history.copy(), aliases)
 
     @property
     def history(self) -> History:

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from roboasm.agents.cycle import attempt_cycle
-from roboasm.agents.sga import Judgement, ScriptGenerationAgent
+from roboasm.agents.sga import Judgement, ScriptGenerationAgent, sga_history
 from roboasm.api.types import LogEntry
 from roboasm.errors import InputError
 from roboasm.experiments.blocks import POSITIONS_HEADING, block
@@ -248,9 +248,8 @@ def run_debugging(
         description=f"Move the robot to {positions} random positions",
         robot=name,
     )
-    agent = ScriptGenerationAgent(
-        provider, facts, Behavior.MOVE, render_reference(), [], aliases=design_aliases(design)
-    )
+    history = sga_history(facts, Behavior.MOVE, render_reference(), [])
+    agent = ScriptGenerationAgent(provider, facts, Behavior.MOVE, history, aliases=design_aliases(design))
     example = flawed_example(name, positions, seed)
     agent.history.context[-1] = Message(role="user", content=render("debug_examples.j2", source=example))
     judge = PositionsJudge(sim, name, positions, seed)

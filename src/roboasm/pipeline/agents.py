@@ -9,8 +9,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+from roboasm.agents.agent import History
 from roboasm.agents.aliases import Aliases
-from roboasm.agents.sga import ExampleScript, Judge, Judgement, ScriptGenerationAgent
+from roboasm.agents.sga import ExampleScript, Judge, Judgement, ScriptGenerationAgent, sga_history
 from roboasm.agents.tda import PlanCheck
 from roboasm.api.reference import render_reference
 from roboasm.design.folder import DesignFolder, load_aliases
@@ -25,6 +26,7 @@ from roboasm.workcell.sim import Simulation
 
 __all__ = [
     "EXAMPLES_PER_BEHAVIOR",
+    "SGAFactory",
     "design_aliases",
     "examples_for",
     "make_sga",
@@ -67,13 +69,29 @@ def examples_for(behavior: Behavior) -> Sequence[ExampleScript]:
     return load_examples(behavior)[:EXAMPLES_PER_BEHAVIOR]
 
 
+class SGAFactory:
+    """Makes a fresh SGA per subtask. The guidelines and context every SGA of one behavior starts
+    from follow from the facts and the behavior alone, so each is rendered once per factory."""
+
+    def __init__(self, provider: Provider, facts: CellFacts, aliases: Aliases | None = None) -> None:
+        self.provider, self.facts, self.aliases = provider, facts, aliases
+        self._histories: dict[Behavior, History] = {}
+
+    def __call__(self, behavior: Behavior) -> ScriptGenerationAgent:
+        """A new SGA for ``behavior`` with the generated API reference and the bundled examples."""
+        if behavior not in self._histories:
+            examples = examples_for(behavior)
+            self._histories[behavior] = sga_history(self.facts, behavior, render_reference(), examples)
+        history = self._histories[behavior]
+        return ScriptGenerationAgent(self.provider, self.facts, behavior, history, aliases=self.aliases)
+
+
 def make_sga(
     provider: Provider, facts: CellFacts, behavior: Behavior, aliases: Aliases | None = None
 ) -> ScriptGenerationAgent:
-    """An SGA for ``behavior`` with the generated API reference and the bundled examples."""
-    return ScriptGenerationAgent(
-        provider, facts, behavior, render_reference(), examples_for(behavior), aliases=aliases
-    )
+    """An SGA for ``behavior`` with the generated API reference and the bundled examples (one
+    agent; a run makes its agents with one :class:`SGAFactory`)."""
+    return SGAFactory(provider, facts, aliases)(behavior)
 
 
 def design_aliases(design: Path) -> Aliases:

@@ -28,7 +28,7 @@ from roboasm.agents.tda import TaskDecompositionAgent
 from roboasm.errors import InputError
 from roboasm.failures import Failure
 from roboasm.llm.base import ProviderError, Reply
-from roboasm.pipeline.agents import make_sga, plan_check, script_judge
+from roboasm.pipeline.agents import SGAFactory, plan_check, script_judge
 from roboasm.pipeline.budget import MeteredProvider, RunOptions, StopConditionError
 from roboasm.pipeline.context import build_facts
 from roboasm.pipeline.plan import demonstration
@@ -87,6 +87,7 @@ class Pipeline:
         self.store, self.layout, self.provider, self.options = store, layout, provider, options
         self.aliases, self.say = aliases, progress or (lambda line: None)
         self.facts = build_facts(layout)
+        self.make_sga = SGAFactory(provider, self.facts, aliases)
         self.jobs: dict[int, _Job] = {}
         self.plan: list[Subtask] = []
         self.requests = Requests(options.parallel)
@@ -161,7 +162,7 @@ class Pipeline:
 
     def _job(self, subtask: Subtask, position: int) -> _Job:
         if position not in self.jobs:
-            agent = make_sga(self.provider, self.facts, subtask.behavior, self.aliases)
+            agent = self.make_sga(subtask.behavior)
             self.jobs[position] = _Job(agent, self.plan[:position])
         return self.jobs[position]
 

@@ -14,7 +14,7 @@ from roboasm.agents.aliases import Aliases
 from roboasm.agents.sga import ScriptResult
 from roboasm.facts import CellFacts
 from roboasm.llm.base import Provider
-from roboasm.pipeline.agents import make_sga, script_judge
+from roboasm.pipeline.agents import SGAFactory, script_judge
 from roboasm.types import Subtask
 from roboasm.workcell.sim import Simulation
 
@@ -34,8 +34,9 @@ def generate_scripts(
 ) -> list[ScriptResult]:
     """One result per subtask done, in order; the last one failed if the list is short of the plan."""
     results: list[ScriptResult] = []
+    make_sga = SGAFactory(provider, facts, aliases)
     for k, subtask in enumerate(plan):
-        agent = make_sga(provider, facts, subtask.behavior, aliases)
+        agent = make_sga(subtask.behavior)
         result = agent.generate(subtask, script_judge(subtask, sim, folder), max_attempts, before=plan[:k])
         results.append(result)
         if progress is not None:
