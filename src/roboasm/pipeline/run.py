@@ -36,6 +36,8 @@ from roboasm.pipeline.records import AttemptRecord, RunRecord
 from roboasm.pipeline.requests import Requests
 from roboasm.pipeline.rollback import culprit_of, rollback_note
 from roboasm.pipeline.store import RunStore, now
+from roboasm.runner.checks import static_check
+from roboasm.runner.extract import extract_script
 from roboasm.types import Subtask
 from roboasm.workcell.layout import Layout
 from roboasm.workcell.sim import Simulation
@@ -68,7 +70,16 @@ def _timed(call: Callable[[], Reply]) -> tuple[Reply, float]:
 
 
 def _start(job: _Job, subtask: Subtask) -> tuple[Reply, float]:
-    return _timed(lambda: job.agent.start(subtask, job.note, job.before))
+    return _prechecked(_timed(lambda: job.agent.start(subtask, job.note, job.before)))
+
+
+def _prechecked(timed: tuple[Reply, float]) -> tuple[Reply, float]:
+    """The reply, its script's static check already done (remembered for the judge), on the thread
+    that waited for it rather than on the validation path."""
+    source = extract_script(timed[0].text).source
+    if source is not None:
+        static_check(source)
+    return timed
 
 
 class Pipeline:
@@ -134,6 +145,7 @@ class Pipeline:
     def _validate(self, plan: list[Subtask]) -> None:
         record = self.store.load()
         position = next((s.position for s in record.steps if s.status != "verified"), len(plan))
+        self._prefetch(plan, position)  # the model works while the cell is built
         sim = Simulation(self.layout, self._state_before(record, position))
         if record.initial_state is None:
             self.store.set("initial_state", sim.snapshot().model_dump(mode="json"))
@@ -241,7 +253,7 @@ class Pipeline:
     def _next(self, job: _Job, subtask: Subtask, attempt: int, verdict: Judgement) -> tuple[Reply, float]:
         """The reply after a failed one: the SGA revises, or writes anew if a reused script failed."""
         if job.reuse is None:
-            return _timed(lambda: job.agent.revise(attempt, verdict))
+            return _prechecked(_timed(lambda: job.agent.revise(attempt, verdict)))
         job.reuse = None
         assert verdict.failure is not None
         note = f"A script that worked before now fails:\n{verdict.feedback}\n{verdict.failure.block()}"

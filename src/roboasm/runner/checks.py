@@ -10,6 +10,7 @@ is installed) are reported as warnings.
 from __future__ import annotations
 
 import ast
+import functools
 import json
 import shutil
 import subprocess
@@ -65,6 +66,10 @@ class Finding:
     severity: Literal["error", "warning"] = "error"
 
 
+_REMEMBERED = 256
+"""Reports kept by :func:`static_check`: more than the replies of one run in flight at once."""
+
+
 @dataclass(frozen=True)
 class CheckReport:
     """All findings; the script may run only if there is no error."""
@@ -86,8 +91,10 @@ class CheckReport:
         return Failure.at("static", first.rule, first.message + more, source, first.line)
 
 
+@functools.lru_cache(maxsize=_REMEMBERED)
 def static_check(source: str, lint: bool = True) -> CheckReport:
-    """Check ``source`` without running it."""
+    """Check ``source`` without running it (remembered by text: the pipeline checks a reply as it
+    arrives, off the validation path, and the judge then finds the report ready)."""
     try:
         tree = ast.parse(source)
         compile(tree, "<script>", "exec")
