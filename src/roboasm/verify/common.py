@@ -84,11 +84,7 @@ def held_by(sim: Simulation, robot: str | None) -> str | None:
 
 def positions(sim: Simulation, state: CellState) -> dict[str, NDArray[np.float64]]:
     """Every part's world position in ``state`` (the simulation is left as it was)."""
-    now = sim.cell.state
-    sim.cell.apply(state.copy_deep())
-    out = {p: sim.cell.part_pose(p)[:3, 3].copy() for p in state.parts}
-    sim.cell.apply(now)
-    return out
+    return {part: pose[:3, 3].copy() for part, pose in sim.cell.poses_in(state).items()}
 
 
 def _angle_deg(r0: Mat, r1: Mat) -> float:

@@ -119,6 +119,16 @@ class Cell:
         """The parts ``part`` touches in the design (its mate pose's neighbours, piece overlaps too)."""
         return frozenset(self._index.design_contacts.get(part, set()))
 
+    def poses_in(self, state: CellState) -> dict[str, Mat]:
+        """Every part's world pose in ``state``, computed from its attachments (nothing is written
+        to MuJoCo; the cell's own state is unchanged)."""
+        now = self.state
+        self.state = state
+        try:
+            return {part: self.part_pose(part) for part in state.parts}
+        finally:
+            self.state = now
+
     def part_pose(self, part: str) -> Mat:
         """World pose of a part, following its attachment chain."""
         att = self.state.parts[part]
@@ -289,11 +299,12 @@ class Cell:
             hits = self.hits()
             return max(hits, key=lambda h: h.depth) if hits else None
 
+        saved = self.data.qpos.copy()
         try:
             with self._only_moving(robot):
                 yield check
         finally:
-            self.apply(self.state)
+            self._put_back(saved)
 
     def _run(self, robot: str, points: NDArray[np.float64]) -> None:
         """Check ``points`` (n, 6) in order, skipping those the last clearance proves free
@@ -301,7 +312,7 @@ class Cell:
         on a collision."""
         if not len(points):
             return
-        chain = self._chain(robot)
+        chain, saved = self._chain(robot), self.data.qpos.copy()
         carried = self._carried_qpos(robot, chain, points)
         skips = len(points) > _UNSKIPPABLE
         with self._only_moving(robot) as moving, self._margin(moving, skips):
@@ -317,10 +328,16 @@ class Cell:
             self._commit_joints(robot, points[-1])
             return
         worst = max(hits, key=lambda h: h.depth)
-        self.apply(self.state)
+        self._put_back(saved)
         fraction = k / max(1, len(points) - 1)
         joints = tuple(points[k].tolist())
         raise CollisionError(worst.a, worst.b, worst.kind, worst.depth, fraction, joints=joints, robot=robot)
+
+    def _put_back(self, qpos: NDArray[np.float64]) -> None:
+        """MuJoCo's copy of the state as it was before a motion was tried: only joints and free
+        bodies moved, so their coordinates are all there is to restore."""
+        self.data.qpos[:] = qpos
+        self._mj.mj_kinematics(self.model, self.data)
 
     @contextmanager
     def _margin(self, moving: NDArray[np.bool_], wanted: bool = True) -> Iterator[None]:

@@ -51,12 +51,12 @@ class Simulation:
         self.workcell = Facade(self)
 
     def snapshot(self) -> CellState:
-        """A copy of the current state."""
-        return self.cell.state.copy_deep()
+        """The current state: kept as it is, for states are frozen and every change makes a new one."""
+        return self.cell.state
 
     def restore(self, state: CellState) -> None:
         """Make ``state`` current (host side only)."""
-        self.cell.apply(state.copy_deep())
+        self.cell.apply(state)
 
     @contextmanager
     def command(self, robot: str | None, name: str, **args: Any) -> Iterator[list[Sequence[float]]]:

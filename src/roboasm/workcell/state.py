@@ -24,7 +24,7 @@ Mat = NDArray[np.float64]
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 ParentKind = Literal["world", "tcp", "vise", "part"]
@@ -108,7 +108,11 @@ class Detected(_Model):
 
 
 class CellState(_Model):
-    """Everything that changes while scripts run; everything else is configuration."""
+    """Everything that changes while scripts run; everything else is configuration.
+
+    Frozen, and its dicts and lists are never changed in place: every change is a new state
+    (``model_copy(update=...)`` with new containers), so a state can be kept as it is for a rollback.
+    """
 
     joints: dict[str, tuple[float, float, float, float, float, float]]
     tools: dict[str, ToolPlace]
