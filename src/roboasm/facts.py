@@ -8,6 +8,7 @@ imports the workcell: the agents see these facts, the API reference and the feed
 
 from __future__ import annotations
 
+import functools
 import json
 import re
 
@@ -143,4 +144,10 @@ class CellFacts(_Frozen):
 def facts_from_text(text: str) -> CellFacts | None:
     """The facts block in ``text`` (a prompt), or None if there is none."""
     match = _BLOCK.search(text)
-    return None if match is None else CellFacts.model_validate(json.loads(match.group(1)))
+    return None if match is None else _parsed(match.group(1))
+
+
+@functools.lru_cache(maxsize=8)
+def _parsed(block: str) -> CellFacts:
+    """One facts block read (kept: every prompt of a run carries the same block)."""
+    return CellFacts.model_validate(json.loads(block))

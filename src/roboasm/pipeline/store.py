@@ -15,12 +15,17 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from pydantic import TypeAdapter
+
 from roboasm.api.types import LogEntry
 from roboasm.errors import InputError
 from roboasm.pipeline.records import AttemptRecord, RunRecord, StepRecord
 from roboasm.types import Subtask
 
 __all__ = ["DB_NAME", "RunStore", "now"]
+
+_LOG = TypeAdapter(list[LogEntry])
+"""Motion logs to and from JSON (pydantic's serializer: the log is most of what a run stores)."""
 
 DB_NAME = "run.db"
 
@@ -108,7 +113,7 @@ class RunStore:
         self, position: int, script: str, log: Sequence[LogEntry], state: str, *, replaced: bool = False
     ) -> None:
         """Mark a subtask verified, with its script, motion log and the state it left."""
-        entries = json.dumps([e.model_dump(mode="json") for e in log])
+        entries = _LOG.dump_json(list(log)).decode()
         self._db.execute(
             "UPDATE steps SET status = 'verified', script = ?, log = ?, state_after = ?, replaced = ? "
             "WHERE position = ?",
@@ -155,7 +160,7 @@ def _step(row: tuple[Any, ...], attempts: dict[str, list[AttemptRecord]]) -> Ste
         status=status,
         script=script,
         attempts=attempts.get(step_id, []),
-        log=[LogEntry.model_validate(e) for e in json.loads(log or "[]")],
+        log=_LOG.validate_json(log or "[]"),
         state_after=json.loads(state) if state else None,
         replaced=bool(replaced),
     )
