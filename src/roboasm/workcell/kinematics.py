@@ -39,6 +39,7 @@ from numpy.typing import ArrayLike, NDArray
 from roboasm.errors import RoboasmError
 
 __all__ = [
+    "STEPS_SLACK",
     "UR10E",
     "IKError",
     "IKSolution",
@@ -64,6 +65,10 @@ _SINGULAR = 1e-8
 """``|sin q5|`` below which the wrist is singular (about sqrt(eps): the error of either formula)."""
 _COINCIDENT = 1e-7
 """Shoulder side offset (m) or ``|sin q3|`` below which two roots are one (pose error < 1e-13)."""
+
+STEPS_SLACK = 1e-9
+"""Taken off a path's length in steps before rounding up: a path of exactly k steps has k steps,
+however the last bits of its length fell."""
 
 _COS_ALPHA = np.array([0.0, 1.0, 1.0, 0.0, 0.0, 1.0])
 _SIN_ALPHA = np.array([1.0, 0.0, 0.0, 1.0, -1.0, 0.0])
@@ -410,7 +415,7 @@ def joint_reaches(params: URParams = UR10E, tool_length: float = 0.0) -> Float:
 def joint_path(q0: ArrayLike, q1: ArrayLike, step: float, reach: ArrayLike | None = None) -> Float:
     """Waypoints (n + 1, 6) of a linear joint move, no point moving more than ``step`` m between two.
 
-    ``n = ceil(sum_i |dq_i| * r_i / step)`` (at least 1), ``r_i`` from ``reach`` (default
+    ``n = ceil(sum_i |dq_i| * r_i / step - STEPS_SLACK)`` (at least 1), ``r_i`` from ``reach`` (default
     :func:`joint_reaches` of the UR-10e, no tool): a point's speed is at most
     ``sum_i |dq_i| * r_i``, so every segment moves every point by at most ``step``.
     """
@@ -418,7 +423,7 @@ def joint_path(q0: ArrayLike, q1: ArrayLike, step: float, reach: ArrayLike | Non
         raise ValueError(f"step must be positive, got {step}")
     a, b = _joints(q0), _joints(q1)
     r = joint_reaches() if reach is None else np.asarray(reach, dtype=np.float64)
-    n = max(1, math.ceil(float(np.sum(np.abs(b - a) * r)) / step))
+    n = max(1, math.ceil(float(np.sum(np.abs(b - a) * r)) / step - STEPS_SLACK))
     path = a + (b - a) * np.linspace(0.0, 1.0, n + 1)[:, None]
     path[-1] = b
     return path

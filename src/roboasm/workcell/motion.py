@@ -111,7 +111,7 @@ def linear_waypoints(
     """Joint waypoints for a straight TCP line, staying on the current IK branch."""
     distance = float(np.linalg.norm(end_tcp[:3, 3] - start_tcp[:3, 3]))
     angle = _angle(start_tcp[:3, :3], end_tcp[:3, :3])
-    n = max(1, math.ceil(max(distance / LINEAR_STEP, angle / LINEAR_ANGLE)))
+    n = max(1, math.ceil(max(distance / LINEAR_STEP, angle / LINEAR_ANGLE) - kinematics.STEPS_SLACK))
     path = [np.asarray(q0, dtype=float)]
     tcps = _line(start_tcp, end_tcp, n)
     solutions = ik_along.nearest_along(arm.flange_target(tcps, flange_to_tcp), path[0], arm.params)
