@@ -82,9 +82,11 @@ def held_by(sim: Simulation, robot: str | None) -> str | None:
     return sim.handler.holding(tool) if tool else None
 
 
-def positions(sim: Simulation, state: CellState) -> dict[str, NDArray[np.float64]]:
-    """Every part's world position in ``state`` (the simulation is left as it was)."""
-    return {part: pose[:3, 3].copy() for part, pose in sim.cell.poses_in(state).items()}
+def positions(
+    sim: Simulation, state: CellState, parts: Sequence[str] | None = None
+) -> dict[str, NDArray[np.float64]]:
+    """The world position of every part (or of ``parts``) in ``state`` (the simulation is left as it was)."""
+    return {part: pose[:3, 3].copy() for part, pose in sim.cell.poses_in(state, parts).items()}
 
 
 def _angle_deg(r0: Mat, r1: Mat) -> float:

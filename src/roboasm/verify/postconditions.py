@@ -57,10 +57,12 @@ def _movers(subtask: Subtask, before: CellState, sim: Simulation) -> set[str]:
 
 
 def _nothing_else_moved(subtask: Subtask, before: CellState, sim: Simulation) -> Failure | None:
-    allowed = _movers(subtask, before, sim)
-    for part, position in positions(sim, before).items():
-        shift = float(np.linalg.norm(sim.cell.part_pose(part)[:3, 3] - position))
-        if part not in allowed and shift > POSITION_TOL:
+    allowed, after = _movers(subtask, before, sim), sim.cell.state
+    watched = [p for p in before.parts if p not in allowed and not _kept(p, before, after)]
+    then = positions(sim, before, watched)
+    for part in watched:
+        shift = float(np.linalg.norm(sim.cell.part_pose(part)[:3, 3] - then[part]))
+        if shift > POSITION_TOL:
             return fail(
                 subtask,
                 f"{name_of(sim, part)} moved {shift * 1e3:.1f} mm, "
@@ -68,6 +70,19 @@ def _nothing_else_moved(subtask: Subtask, before: CellState, sim: Simulation) ->
                 moved_mm=round(shift * 1e3, 2),
             )
     return None
+
+
+def _kept(part: str, before: CellState, after: CellState) -> bool:
+    """True if ``part`` cannot have moved: the same attachment in both states all the way down its
+    chain of hosts to the world or the vise (a part in a tool moves with the robot)."""
+    for _ in range(len(before.parts) + 1):
+        then, now = before.parts.get(part), after.parts.get(part)
+        if then is None or then != now or then.kind == "tcp":
+            return False
+        if then.kind != "part":
+            return True
+        part = then.ref or ""
+    return False  # a cycle of hosts: measure it rather than trust it
 
 
 def verify_subtask(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:

@@ -119,13 +119,13 @@ class Cell:
         """The parts ``part`` touches in the design (its mate pose's neighbours, piece overlaps too)."""
         return frozenset(self._index.design_contacts.get(part, set()))
 
-    def poses_in(self, state: CellState) -> dict[str, Mat]:
-        """Every part's world pose in ``state``, computed from its attachments (nothing is written
-        to MuJoCo; the cell's own state is unchanged)."""
+    def poses_in(self, state: CellState, parts: Iterable[str] | None = None) -> dict[str, Mat]:
+        """The world pose of every part (or of ``parts``) in ``state``, computed from the attachments
+        (nothing is written to MuJoCo; the cell's own state is unchanged)."""
         now = self.state
         self.state = state
         try:
-            return {part: self.part_pose(part) for part in state.parts}
+            return {part: self.part_pose(part) for part in (state.parts if parts is None else parts)}
         finally:
             self.state = now
 
