@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from roboasm.workcell.cell import _filter_bits, _quaternions
+from roboasm.workcell.cell import _quaternions
 from roboasm.workcell.layout import Layout
+from roboasm.workcell.pairs import filter_bits
 from roboasm.workcell.sim import Simulation
 
 ROBOT = "robot_left"
@@ -34,7 +35,7 @@ def test_exactly_the_pairs_that_may_collide_are_tested() -> None:
     rng = np.random.default_rng(3)
     for _ in range(50):
         geom_object, moving, colliding, allowed = _random_case(rng, 12)
-        bits = _filter_bits(geom_object, moving, colliding, allowed)
+        bits = filter_bits(geom_object, moving, colliding, allowed)
         assert bits is not None
         wanted = (moving[:, None] | moving[None, :]) & colliding[:, None] & colliding[None, :]
         wanted &= ~allowed[geom_object[:, None], geom_object[None, :]]
@@ -47,7 +48,7 @@ def test_too_many_objects_for_the_mask_fall_back() -> None:
     moving = geom_object < 20
     allowed = np.eye(objects, dtype=bool)
     allowed[np.arange(20), np.arange(20, 40)] = allowed[np.arange(20, 40), np.arange(20)] = True
-    assert _filter_bits(geom_object, moving, np.ones(objects, dtype=bool), allowed) is None
+    assert filter_bits(geom_object, moving, np.ones(objects, dtype=bool), allowed) is None
 
 
 def test_a_probe_finds_what_the_full_model_finds(layout: Layout) -> None:

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from roboasm.api.errors import CollisionError
-from roboasm.workcell import kinematics, sweep
+from roboasm.workcell import kinematics, pairs, sweep
 from roboasm.workcell.cell_index import FIXTURES, CellIndex
 from roboasm.workcell.layout import Layout
 from roboasm.workcell.state import Attachment, CellState, ToolPlace
@@ -31,7 +31,8 @@ PENETRATION_TOLERANCE = 5e-4
 Mat = NDArray[np.float64]
 JointsLike = Sequence[float] | NDArray[np.float64]
 _Filter = tuple[NDArray[np.bool_], tuple[NDArray[np.int64], NDArray[np.int64]] | None]
-"""The geoms that move in a motion, and the collision bit masks for it (see :func:`_filter_bits`)."""
+"""The geoms that move in a motion, and the collision bit masks for it (see
+:func:`~roboasm.workcell.pairs.filter_bits`)."""
 _UNSKIPPABLE = 2
 """Motions of this many waypoints or fewer are checked at every one anyway (the first and the last
 always are): they get no contact margin, whose near pairs would only cost."""
@@ -366,36 +367,33 @@ class Cell:
     @contextmanager
     def _only_moving(self, robot: str) -> Iterator[NDArray[np.bool_]]:
         """While ``robot`` moves, only its links, tool and carried parts can make new contacts, and
-        only pairs that are not allowed are worth a narrow-phase test.
-
-        MuJoCo tests two geoms when ``contype`` of one shares a bit with ``conaffinity`` of the
-        other (:func:`_filter_bits`): still geoms get ``conaffinity = 0``, so two of them are never
-        tested (parts resting in the tray cost nothing per waypoint); moving geoms meet every
-        object they may not touch and skip those they may (a tool on its own flange, a part in its
-        fingers), so the filter over ``data.contact`` sees the same forbidden pairs as before.
+        only pairs that are not allowed are worth a narrow-phase test (:mod:`~roboasm.workcell.pairs`:
+        still geoms never meet each other, a tool on its own flange or a part in its fingers is
+        never tested), so the filter over ``data.contact`` sees the same forbidden pairs as before.
         """
-        saved = self.model.geom_contype.copy(), self.model.geom_conaffinity.copy()
+        model = self.model
+        saved = model.geom_contype.copy(), model.geom_conaffinity.copy()
         mounted = [f"tool/{t}" for t, p in self.state.tools.items() if p.robot == robot]
         carried = [f"part/{p}" for p in self._carried_by(robot)]
         moving, bits = self._filter(self._allowed, (f"{robot}/", *mounted, *carried))
         if bits is None:
-            self.model.geom_conaffinity[~moving] = 0
+            model.geom_conaffinity[~moving] = 0
         else:
-            self.model.geom_contype[:], self.model.geom_conaffinity[:] = bits
+            model.geom_contype[:], model.geom_conaffinity[:] = bits
         try:
             yield moving
         finally:
-            self.model.geom_contype[:], self.model.geom_conaffinity[:] = saved
+            model.geom_contype[:], model.geom_conaffinity[:] = saved
 
     def _filter(self, allowed: frozenset[frozenset[str]], movers: tuple[str, ...]) -> _Filter:
-        """The moving geoms' mask and the :func:`_filter_bits` for them (kept per allowed set and
-        movers: a cell meets few combinations of what moves and what may touch)."""
+        """The moving geoms' mask and the :func:`~roboasm.workcell.pairs.filter_bits` for them (kept
+        per allowed set and movers: a cell meets few combinations of what moves and what may touch)."""
         key = (allowed, movers)
         if key not in self._filters:
             moving = self._index.geoms_of(movers)
             colliding = (self._contype != 0) | (self._conaffinity != 0)
             matrix = self._index.allowed_matrix(allowed)
-            self._filters[key] = moving, _filter_bits(self._index.geom_object, moving, colliding, matrix)
+            self._filters[key] = moving, pairs.filter_bits(self._index.geom_object, moving, colliding, matrix)
         return self._filters[key]
 
     def _set_joints(self, robot: str, q: JointsLike, chain: _Chain, carried: NDArray[np.float64]) -> None:
@@ -489,36 +487,3 @@ def _quaternions(r: NDArray[np.float64]) -> NDArray[np.float64]:
     q: NDArray[np.float64] = rows[pick, :, np.arange(len(m))]
     unit: NDArray[np.float64] = (q / np.linalg.norm(q, axis=1, keepdims=True)).reshape(*r.shape[:-2], 4)
     return unit
-
-
-_FILTER_BITS = 31
-"""Bits of MuJoCo's ``contype``/``conaffinity`` masks (int32) that keep them positive."""
-
-
-def _filter_bits(
-    geom_object: NDArray[np.int64],
-    moving: NDArray[np.bool_],
-    colliding: NDArray[np.bool_],
-    allowed: NDArray[np.bool_],
-) -> tuple[NDArray[np.int64], NDArray[np.int64]] | None:
-    """``contype`` and ``conaffinity`` per geom so that MuJoCo tests exactly the moving-moving and
-    moving-still geom pairs whose objects are not ``allowed`` to touch (None if the objects that need
-    a bit of their own do not fit in the mask; then only still-still pairs are dropped).
-
-    Bit 0 is shared by every still object allowed with no moving one; each moving object, and each
-    still object allowed with some moving one, gets a bit of its own. A moving geom's affinity is
-    the bits of every object it may not touch; a still geom has none.
-    """
-    movers = np.unique(geom_object[moving & colliding])
-    partners = np.flatnonzero(allowed[movers].any(axis=0))
-    own = np.union1d(movers, partners)
-    if len(own) + 1 > _FILTER_BITS:
-        return None
-    bit = np.ones(len(allowed), dtype=np.int64)
-    bit[own] = np.left_shift(1, np.arange(1, len(own) + 1))
-    meets = 1 | np.bitwise_or.reduce(np.where(allowed[movers][:, own], 0, bit[own]), axis=1)
-    affinity = np.zeros(len(allowed), dtype=np.int64)
-    affinity[movers] = meets
-    contype = np.where(colliding, bit[geom_object], 0)
-    conaffinity = np.where(colliding & moving, affinity[geom_object], 0)
-    return contype, conaffinity
