@@ -21,6 +21,8 @@ from roboasm.workcell.sim import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
 _REPEATS = 5
+"""Each motion is checked this many times and the mean is printed (one check of a motion takes
+only milliseconds, so one would be mostly noise)."""
 
 
 def _every_waypoint(moved: np.ndarray, k: int, clearance: float) -> int:

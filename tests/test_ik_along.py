@@ -71,3 +71,21 @@ def test_a_stretched_elbow_on_the_way_is_one_root_as_one_at_a_time() -> None:
     q = np.array([0.3, -1.2, 0.0, -1.7, 0.8, 0.2])
     targets = kinematics.forward(np.stack([q + 1e-3, q, q - 1e-3]))
     assert _same(targets, q + 2e-3) is None
+
+
+def test_a_line_of_whole_steps_has_that_many_whatever_its_last_bits() -> None:
+    """A 10 cm line at the 2 mm linear step is 50 steps (51 waypoints) from any start, though its
+    length in floats is a hair above or below 0.1 m."""
+    from roboasm.workcell import motion
+
+    arm, rng = motion.ArmModel("r", np.eye(4)), np.random.default_rng(4)
+    flange_to_tcp = np.eye(4)
+    counts = set()
+    for _ in range(40):
+        q0 = np.array([0.3, -1.2, 1.4, -1.7, -1.5, 0.2]) + rng.normal(0, 0.05, 6)
+        start = kinematics.forward(q0)
+        end = start.copy()
+        direction = rng.normal(size=3)
+        end[:3, 3] += 0.1 * direction / np.linalg.norm(direction)
+        counts.add(len(motion.linear_waypoints(arm, start, end, flange_to_tcp, q0)))
+    assert counts == {51}

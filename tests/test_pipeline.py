@@ -321,3 +321,21 @@ def test_a_rollback_under_parallel_uses_no_reply_fetched_before_it(
 
 def _position(record: RunRecord, step: str) -> int:
     return next(s.position for s in record.steps if s.subtask.id == step)
+
+
+@pytest.mark.parametrize("parallel", [1, 3])
+def test_a_rollback_wastes_at_most_the_requests_fetched_ahead(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, parallel: int
+) -> None:
+    """Replies are asked for at most ``parallel`` subtasks ahead, and a rollback cancels what is
+    still queued: the calls whose replies were never judged are at most the ones in flight then."""
+    monkeypatch.setenv("OPENAI_API_KEY", "test-key")
+    model = _Model(blocking=True)
+    options = FAST.model_copy(update={"max_attempts": 2, "parallel": parallel})
+    outcome, _ = _run_on_the_wire(model, tmp_path / "r", options)
+    assert outcome.ok, outcome.record.stop_reason
+    judged = {_tag(a.reply) for s in outcome.record.steps for a in s.attempts} - {None}
+    scripts = {n for n, (step, _) in enumerate(model.requests) if step is not None}
+    rollbacks = sum(told for _, told in model.requests)
+    assert rollbacks >= 1
+    assert len(scripts - judged) <= (parallel + 1) * rollbacks

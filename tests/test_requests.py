@@ -59,3 +59,10 @@ def test_an_error_reaches_the_waiting_thread_and_close_cancels_the_queue() -> No
     gate.set()
     assert busy.result(timeout=10) is True
     assert queued.cancelled()
+
+
+def test_nothing_is_taken_after_close() -> None:
+    requests = Requests(1)
+    requests.close()
+    with pytest.raises(RuntimeError, match="closed"):
+        requests.submit(0, lambda: None)

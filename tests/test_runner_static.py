@@ -165,7 +165,7 @@ def test_errors_come_before_warnings_and_by_line() -> None:
 
 def test_lint_false_runs_no_linter() -> None:
     report = static_check(GOOD + "\nimport math\n", lint=False)
-    assert report.ok and report.findings == []
+    assert report.ok and report.findings == ()
 
 
 @pytest.mark.parametrize(

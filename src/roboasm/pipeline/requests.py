@@ -30,11 +30,17 @@ class Requests:
         self._queue: queue.PriorityQueue[_Item] = queue.PriorityQueue()
         self._order = itertools.count()
         self._workers = [threading.Thread(target=self._work, daemon=True) for _ in range(workers)]
-        for thread in self._workers:
-            thread.start()
+        self._started = self._closed = False
 
     def submit(self, position: int, call: Callable[[], T]) -> Future[T]:
-        """Queue ``call`` for plan position ``position``; its future holds the result or the error."""
+        """Queue ``call`` for plan position ``position``; its future holds the result or the error.
+        The workers start with the first request; none is taken after :meth:`close`."""
+        if self._closed:
+            raise RuntimeError("the requests are closed: nothing would run this call")
+        if not self._started:
+            self._started = True
+            for thread in self._workers:
+                thread.start()
         future: Future[T] = Future()
         self._queue.put((position, next(self._order), future, call))
         return future
@@ -42,6 +48,7 @@ class Requests:
     def close(self) -> None:
         """Cancel what is still queued; calls in flight finish on their own (their threads are
         daemons and hold nothing the run needs)."""
+        self._closed = True
         while True:
             try:
                 _, _, future, _ = self._queue.get_nowait()

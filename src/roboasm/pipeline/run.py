@@ -56,7 +56,7 @@ class _Job:
     agent: ScriptGenerationAgent
     before: Sequence[Subtask]
     """The plan's earlier subtasks (where each robot stands when this one starts)."""
-    reply: Future[tuple[Reply, float]] | tuple[Reply, float] | None = None
+    reply: Future[tuple[Reply, float]] | None = None
     reuse: str | None = None
     manual: bool = False
     note: str = ""
@@ -179,8 +179,10 @@ class Pipeline:
         return self.jobs[position]
 
     def _prefetch(self, plan: list[Subtask], position: int) -> None:
-        """Every later pending subtask's first reply is requested now (served after the current one)."""
-        for k in range(position, len(plan)):
+        """The first replies of this subtask and of the next ``parallel`` pending ones are requested
+        now (served after the current one): the model never waits for validation, and a run that
+        stops has spent at most that many calls ahead."""
+        for k in range(position, min(len(plan), position + 1 + self.options.parallel)):
             job = self._job(plan[k], k)
             if job.reply is None and job.reuse is None:
                 job.reply = self.requests.submit(k, functools.partial(_start, job, plan[k]))
@@ -189,8 +191,8 @@ class Pipeline:
         if job.reuse is not None:
             return Reply(text=f"```python\n{job.reuse}```\n", model="reused verified script"), 0.0
         if job.reply is None:
-            job.reply = self.requests.submit(position, lambda: _start(job, subtask))
-        return job.reply.result() if isinstance(job.reply, Future) else job.reply
+            job.reply = self.requests.submit(position, functools.partial(_start, job, subtask))
+        return job.reply.result()
 
     def _settle(self, subtask: Subtask, position: int, sim: Simulation) -> Failure | None:
         """Judge replies for one subtask until one passes (None) or attempts run out (the failure)."""
@@ -257,7 +259,7 @@ class Pipeline:
         job.reuse = None
         assert verdict.failure is not None
         note = f"A script that worked before now fails:\n{verdict.feedback}\n{verdict.failure.block()}"
-        return _timed(lambda: job.agent.start(subtask, note, job.before))
+        return _prechecked(_timed(lambda: job.agent.start(subtask, note, job.before)))
 
     def _record(
         self,
@@ -317,7 +319,9 @@ class Pipeline:
         before = self._state_before(self.store.load(), culprit)
         sim.restore(before if before is not None else Simulation(self.layout).snapshot())
         for k in range(culprit, len(plan)):
-            self.jobs.pop(k, None)
+            dropped = self.jobs.pop(k, None)
+            if dropped is not None and dropped.reply is not None:
+                dropped.reply.cancel()  # a request still queued is never sent
         self._job(plan[culprit], culprit).note = rollback_note(plan[culprit], plan[position], failure)
         for k, script in kept.items():
             self._job(plan[k], k).reuse = script

@@ -15,7 +15,7 @@ import json
 import shutil
 import subprocess
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
@@ -74,7 +74,7 @@ _REMEMBERED = 256
 class CheckReport:
     """All findings; the script may run only if there is no error."""
 
-    findings: list[Finding] = field(default_factory=list)
+    findings: tuple[Finding, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -91,19 +91,23 @@ class CheckReport:
         return Failure.at("static", first.rule, first.message + more, source, first.line)
 
 
-@functools.lru_cache(maxsize=_REMEMBERED)
 def static_check(source: str, lint: bool = True) -> CheckReport:
     """Check ``source`` without running it (remembered by text: the pipeline checks a reply as it
     arrives, off the validation path, and the judge then finds the report ready)."""
+    return _checked(source, lint)
+
+
+@functools.lru_cache(maxsize=_REMEMBERED)
+def _checked(source: str, lint: bool) -> CheckReport:
     try:
         tree = ast.parse(source)
         compile(tree, "<script>", "exec")
     except SyntaxError as exc:
-        return CheckReport([Finding("SyntaxError", exc.lineno or 1, f"does not compile: {exc.msg}")])
+        return CheckReport((Finding("SyntaxError", exc.lineno or 1, f"does not compile: {exc.msg}"),))
     findings = _main(tree) + _imports(tree) + _handlers(tree) + _escapes(tree)
     if lint:
         findings += _lint(source)
-    return CheckReport(sorted(findings, key=lambda f: (f.severity != "error", f.line)))
+    return CheckReport(tuple(sorted(findings, key=lambda f: (f.severity != "error", f.line))))
 
 
 def _main(tree: ast.Module) -> list[Finding]:

@@ -2,10 +2,11 @@
 
 Driven kinematically (no dynamics): joint values are written to qpos, attachment chains
 (flange -> tool -> held part -> parts mated to it) are composed in code, free joints of tools
-and parts are written, then ``mj_kinematics`` and ``mj_collision``. Contacts are filtered in one
-vectorised step: penetration deeper than the tolerance between objects that are not explicitly
-allowed to touch. A motion is checked at every waypoint; at the first bad one the cell is
-restored to where it was and a :class:`~roboasm.api.errors.CollisionError` is raised.
+and parts are written, then ``mj_kinematics`` and ``mj_collision``; MuJoCo is asked only for pairs
+that may collide (:mod:`~roboasm.workcell.pairs`), and a contact is forbidden when it is deeper
+than the tolerance between objects not allowed to touch. A motion is checked along its waypoints
+(skipping those a clearance proves free, :mod:`~roboasm.workcell.sweep`); at the first bad one the
+cell is restored to where it was and a :class:`~roboasm.api.errors.CollisionError` is raised.
 """
 
 from __future__ import annotations
@@ -171,7 +172,7 @@ class Cell:
 
     # --- contacts ---------------------------------------------------------------------------
     def hits(self) -> list[Hit]:
-        """Forbidden contacts in the current pose (vectorised filter over ``data.contact``)."""
+        """Forbidden contacts in the current pose (the filter over ``data.contact``)."""
         return self._contacts()[0]
 
     def _contacts(self) -> tuple[list[Hit], float]:
@@ -279,7 +280,7 @@ class Cell:
         allowed = self.allowed
         self.allowed = allowed | set(extra)
         try:
-            self._run(robot, np.array(list(waypoints), dtype=float).reshape(-1, 6))
+            self._run(robot, _joint_rows(waypoints))
         finally:
             self.allowed = allowed
 
@@ -370,6 +371,7 @@ class Cell:
         only pairs that are not allowed are worth a narrow-phase test (:mod:`~roboasm.workcell.pairs`:
         still geoms never meet each other, a tool on its own flange or a part in its fingers is
         never tested), so the filter over ``data.contact`` sees the same forbidden pairs as before.
+        The masks follow the allowed pairs as they are on entry: they must not change inside.
         """
         model = self.model
         saved = model.geom_contype.copy(), model.geom_conaffinity.copy()
@@ -456,6 +458,14 @@ class Cell:
             carried += more
             changed = bool(more)
         return carried
+
+
+def _joint_rows(waypoints: Iterable[Sequence[float]]) -> NDArray[np.float64]:
+    """Waypoints as an (n, 6) array; ValueError for anything else (a caller's bug)."""
+    rows = np.array(list(waypoints), dtype=float)
+    if rows.size and (rows.ndim != 2 or rows.shape[1] != 6 or not np.isfinite(rows).all()):
+        raise ValueError(f"waypoints must be rows of 6 finite joint angles, got shape {rows.shape}")
+    return rows.reshape(-1, 6)
 
 
 @dataclass(frozen=True)

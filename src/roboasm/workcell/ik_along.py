@@ -31,6 +31,8 @@ def nearest_along(targets: Float, q_ref: ArrayLike, params: URParams = UR10E) ->
     A generator: it raises :class:`~roboasm.workcell.kinematics.IKError` at the first target
     without a solution, after yielding the ones before it.
     """
+    if not len(targets):
+        return
     raw, ok, special = _branches(np.asarray(targets, dtype=np.float64), params)
     ref = _joints(q_ref)
     for k, target in enumerate(targets):

@@ -137,5 +137,6 @@ class CellState(_Model):
         return cls.model_validate_json(path.read_text(encoding="utf-8"))
 
     def copy_deep(self) -> CellState:
-        """An independent copy (for rollback): dumped and validated again, 3x faster than ``deepcopy``."""
+        """An independent copy, dumped and validated again (3x faster than ``deepcopy``); a rollback
+        needs none (states are frozen), tests that change one in place do."""
         return CellState.model_validate(self.model_dump())
