@@ -339,3 +339,20 @@ def test_a_rollback_wastes_at_most_the_requests_fetched_ahead(
     rollbacks = sum(told for _, told in model.requests)
     assert rollbacks >= 1
     assert len(scripts - judged) <= (parallel + 1) * rollbacks
+
+
+def test_a_replaced_step_and_the_steps_after_it_are_told_the_steps_before_them(tmp_path: Path) -> None:
+    """A reused script that fails is written anew with the situation of the steps before it."""
+    from roboasm.pipeline.budget import Budget, MeteredProvider
+    from roboasm.pipeline.run import Pipeline
+    from roboasm.workcell.layout import load_layout
+
+    out = tmp_path / "r"
+    assert start_run(PULLEY, TASK, "builtin", out, FAST).ok
+    store = RunStore.open(out)
+    record = store.load()
+    pipeline = Pipeline(store, load_layout(PULLEY), MeteredProvider(BuiltinPlanner(), Budget(FAST)), FAST)
+    step = record.steps[3]
+    pipeline.replace(step.subtask.id, step.script or "")
+    assert len(pipeline.jobs) == len(record.plan) - 3
+    assert all(list(job.before) == record.plan[:k] for k, job in pipeline.jobs.items())

@@ -303,6 +303,7 @@ class Pipeline:
             raise InputError(f"no step {step!r} in this run", "--replace", f"steps: {ids}")
         kept = {s.position: s.script for s in record.steps[position + 1 :] if s.script}
         self.store.reset_from(position)
+        self.plan = record.plan  # each job is told the steps before it
         job = self._job(record.plan[position], position)
         job.reuse, job.manual = script, True
         for k, text in kept.items():
