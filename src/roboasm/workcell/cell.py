@@ -84,7 +84,7 @@ class Cell:
         self._filters: dict[tuple[frozenset[frozenset[str]], tuple[str, ...]], _Filter] = {}
         self.state = initial_state(layout) if state is None else state
         self._allowed: frozenset[frozenset[str]] = frozenset()
-        self._allowed_cache: tuple[NDArray[np.bool_], list[list[bool]]] | None = None
+        self._allowed_cache: list[list[bool]] | None = None
         self.apply(self.state)
 
     # --- poses ------------------------------------------------------------------------------
@@ -223,17 +223,12 @@ class Cell:
         if new != self._allowed:
             self._allowed, self._allowed_cache = new, None
 
-    def _allowed_matrix(self) -> NDArray[np.bool_]:
-        if self._allowed_cache is None:
-            matrix = self._index.allowed_matrix(self._allowed)
-            self._allowed_cache = matrix, matrix.tolist()
-        return self._allowed_cache[0]
-
     def _allowed_rows(self) -> list[list[bool]]:
-        """:meth:`_allowed_matrix` as nested lists, for lookups one contact at a time."""
-        self._allowed_matrix()
-        assert self._allowed_cache is not None
-        return self._allowed_cache[1]
+        """The allowed pairs as an object x object table of nested lists, for lookups one contact
+        at a time (made once per allowed set)."""
+        if self._allowed_cache is None:
+            self._allowed_cache = self._index.allowed_matrix(self._allowed).tolist()
+        return self._allowed_cache
 
     def _allowed_pairs(self) -> set[frozenset[str]]:
         """Contacts that are part of the state: tool on flange, part in fingers, part at rest."""
