@@ -90,7 +90,7 @@ def main() -> None:
             check(q)
         dt = time.perf_counter() - t0
     print(f"one planner validity check (probe, arm carrying its gripper): {dt / 2000 * 1e6:.1f} us")
-    from roboasm.workcell.reach import reachability
+    from roboasm.planning.reach import reachability
 
     report = reachability(sim.layout)
     print(f"reachability report: {len(report.rows)} targets, {report.seconds:.2f} s")

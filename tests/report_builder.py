@@ -22,9 +22,9 @@ from roboasm.llm.base import Message, Reply, Usage
 from roboasm.llm.pricing import estimate_cost
 from roboasm.pipeline.agents import make_sga, script_judge
 from roboasm.pipeline.context import build_facts
-from roboasm.pipeline.records import AttemptRecord, RunRecord, StepRecord
 from roboasm.planner import BuiltinPlanner
 from roboasm.planner.decompose import decompose, numbered
+from roboasm.records import AttemptRecord, RunRecord, StepRecord
 from roboasm.types import Subtask
 from roboasm.workcell.layout import Layout, load_layout
 from roboasm.workcell.sim import Simulation

@@ -14,9 +14,9 @@ from pathlib import Path
 from roboasm.agents.sga import Judge, Judgement
 from roboasm.pipeline.agents import make_sga, script_judge
 from roboasm.pipeline.context import build_facts
-from roboasm.pipeline.records import RunRecord, StepRecord
 from roboasm.planner import BuiltinPlanner
 from roboasm.planner.decompose import decompose, numbered
+from roboasm.records import RunRecord, StepRecord
 from roboasm.types import Subtask
 from roboasm.workcell.layout import Layout
 from roboasm.workcell.sim import Simulation

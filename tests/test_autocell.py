@@ -21,7 +21,7 @@ from roboasm.design.synthetic import write_synthetic
 from roboasm.pipeline.budget import RunOptions
 from roboasm.pipeline.init import init_design
 from roboasm.pipeline.jobs import start_run
-from roboasm.workcell.autocell import AutoCell, auto_workcell, load_default_cell, workcell_toml
+from roboasm.planning.autocell import AutoCell, auto_workcell, load_default_cell, workcell_toml
 from roboasm.workcell.config import WorkcellConfig, load_workcell_config
 from roboasm.workcell.layout import load_layout
 

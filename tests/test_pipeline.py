@@ -22,9 +22,9 @@ from roboasm.cli import main
 from roboasm.llm.base import Message
 from roboasm.pipeline.budget import RunOptions
 from roboasm.pipeline.jobs import RunOutcome, list_runs, replay_run, resume_run, start_run
-from roboasm.pipeline.records import RunRecord
 from roboasm.pipeline.store import RunStore
 from roboasm.planner import BuiltinPlanner
+from roboasm.records import RunRecord
 
 from .conftest import ROOT, TRUCK
 from .fake_llm_server import FakeLLM, most_in_flight

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from roboasm.planning.reach import ReachReport, reachability
 from roboasm.workcell.layout import Layout, load_layout
-from roboasm.workcell.reach import ReachReport, reachability
 
 TRUCK = Path(__file__).resolve().parents[1] / "examples" / "skateboard_truck"
 TRAY = "pose = { position = [0.0, 0.32, 0.0] }"

@@ -17,8 +17,8 @@ import pytest
 from roboasm.api.types import Via
 from roboasm.export.pictures import INITIAL, PictureError, render_steps
 from roboasm.export.report import BUILTIN_SENTENCE, ReportPaths, write_report
-from roboasm.pipeline.records import RunRecord
 from roboasm.planner import NOTICE
+from roboasm.records import RunRecord
 
 from .report_builder import Built, build_steps, priced, stopped_run, verified_run
 

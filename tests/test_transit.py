@@ -14,7 +14,7 @@ import pytest
 
 from roboasm.api.errors import CollisionError, PlanningError
 from roboasm.export.urscript import export_urscript
-from roboasm.pipeline.records import RunRecord, StepRecord
+from roboasm.records import RunRecord, StepRecord
 from roboasm.types import Behavior, Pose, Subtask
 from roboasm.workcell import kinematics, motion
 from roboasm.workcell.layout import Layout

@@ -36,7 +36,7 @@ from roboasm.export.urscript import (
     move_seconds,
     rotation_vector,
 )
-from roboasm.pipeline.records import RunRecord, StepRecord
+from roboasm.records import RunRecord, StepRecord
 from roboasm.workcell import kinematics
 from roboasm.workcell.layout import Layout
 

@@ -83,7 +83,7 @@ def schema(output: Path | None) -> None:
 )
 def demo(design: Path, out: Path) -> None:
     """Run the main job on a design folder offline (today: extraction and a picture of the cell)."""
-    from roboasm.design.jobs import run_demo
+    from roboasm.pipeline.demo import run_demo
 
     summary = run_demo(design, out)
     from rich.console import Console

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from pydantic import ValidationError
 
 from roboasm.errors import RoboasmError, valid_names
-from roboasm.pipeline.records import RunRecord
+from roboasm.records import RunRecord
 from roboasm.workcell.cell import Cell
 from roboasm.workcell.layout import Layout
 from roboasm.workcell.render import write_png

@@ -22,8 +22,8 @@ from urllib.parse import quote
 
 from roboasm.api.types import LogEntry
 from roboasm.llm.pricing import price_of
-from roboasm.pipeline.records import AttemptRecord, RunRecord, StepRecord
 from roboasm.planner import NOTICE
+from roboasm.records import AttemptRecord, RunRecord, StepRecord
 from roboasm.templating import strict_environment
 from roboasm.types import Subtask
 

@@ -41,7 +41,7 @@ from roboasm.export.urscript_options import DEFAULT_CALLS, ExportError, UrOption
 from roboasm.export.urscript_text import rotation_vector
 from roboasm.export.urscript_timing import move_seconds, wait_seconds
 from roboasm.export.urscript_writer import Writer
-from roboasm.pipeline.records import RunRecord
+from roboasm.records import RunRecord
 from roboasm.workcell.layout import Layout
 
 __all__ = [

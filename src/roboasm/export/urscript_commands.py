@@ -22,7 +22,7 @@ from roboasm.errors import valid_names
 from roboasm.export.urscript_options import ExportError
 from roboasm.export.urscript_text import number
 from roboasm.export.urscript_writer import Arm, Writer, joint_path
-from roboasm.pipeline.records import StepRecord
+from roboasm.records import StepRecord
 
 __all__ = ["HANDLERS", "JOINT_COMMANDS", "LINEAR_COMMANDS", "Handler", "write_step"]
 

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from roboasm.api.types import LogEntry
 from roboasm.export.urscript_text import pose_literal
-from roboasm.pipeline.records import StepRecord
+from roboasm.records import StepRecord
 from roboasm.workcell.layout import Layout
 
 __all__ = ["base_frames", "frame_hint", "linear_target", "nearest_frame", "world_frames"]

@@ -29,7 +29,7 @@ from roboasm.export.urscript_frames import base_frames, frame_hint, linear_targe
 from roboasm.export.urscript_options import ExportError, UrOptions
 from roboasm.export.urscript_text import Line, numbers, one_line, pose_literal, program_text
 from roboasm.export.urscript_timing import joint_seconds, linear_seconds
-from roboasm.pipeline.records import RunRecord, StepRecord
+from roboasm.records import RunRecord, StepRecord
 from roboasm.workcell import kinematics
 from roboasm.workcell.cell import initial_state
 from roboasm.workcell.config import RobotConfig

@@ -138,7 +138,7 @@ def _guess(part: RawPart, shapes: dict[str, ShapeGuess | None]) -> dict[str, obj
 
 def _extract_and_equip(folder: Path, workcell: Path | None, guessed: int) -> InitReport:
     from roboasm.design.jobs import extract_to_files
-    from roboasm.workcell.autocell import auto_workcell, load_default_cell, workcell_toml
+    from roboasm.planning.autocell import auto_workcell, load_default_cell, workcell_toml
     from roboasm.workcell.config import load_workcell_config
 
     assembly = extract_to_files(folder, None, True).assembly
@@ -200,8 +200,8 @@ def _set_base(folder: Path, ref: str) -> None:
 
 
 def _reachability(folder: Path) -> tuple[list[str], list[str]]:
+    from roboasm.planning.reach import reachability
     from roboasm.workcell.layout import load_layout
-    from roboasm.workcell.reach import reachability
 
     report = reachability(load_layout(folder))
     (folder / "reachability.txt").write_text("\n".join(report.lines()) + "\n", encoding="utf-8")

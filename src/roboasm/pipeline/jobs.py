@@ -14,10 +14,10 @@ from pathlib import Path
 from roboasm.errors import InputError
 from roboasm.pipeline.budget import Budget, MeteredProvider, RunOptions
 from roboasm.pipeline.outputs import Outputs, write_outputs
-from roboasm.pipeline.records import RunRecord
 from roboasm.pipeline.run import Pipeline, Progress
 from roboasm.pipeline.store import DB_NAME, RunStore
 from roboasm.planner import NOTICE
+from roboasm.records import RunRecord
 from roboasm.workcell.layout import Layout, load_layout
 
 __all__ = [

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from roboasm.agents.plans import plan_json
-from roboasm.pipeline.records import RunRecord
 from roboasm.planner import NOTICE
+from roboasm.records import RunRecord
 from roboasm.workcell.layout import Layout
 
 __all__ = ["Outputs", "module_name", "write_outputs", "write_program"]

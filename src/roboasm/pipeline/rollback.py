@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from roboasm.agents.prompts import render
 from roboasm.failures import Failure
-from roboasm.pipeline.records import RunRecord
+from roboasm.records import RunRecord
 from roboasm.types import Subtask
 from roboasm.workcell.sim import Simulation
 

@@ -32,10 +32,10 @@ from roboasm.pipeline.agents import SGAFactory, plan_check, script_judge
 from roboasm.pipeline.budget import MeteredProvider, RunOptions, StopConditionError
 from roboasm.pipeline.context import build_facts
 from roboasm.pipeline.plan import demonstration
-from roboasm.pipeline.records import AttemptRecord, RunRecord
 from roboasm.pipeline.requests import Requests
 from roboasm.pipeline.rollback import culprit_of, rollback_note
 from roboasm.pipeline.store import RunStore, now
+from roboasm.records import AttemptRecord, RunRecord
 from roboasm.runner.checks import static_check
 from roboasm.runner.extract import extract_script
 from roboasm.types import Subtask

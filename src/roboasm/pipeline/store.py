@@ -19,7 +19,7 @@ from pydantic import TypeAdapter
 
 from roboasm.api.types import LogEntry
 from roboasm.errors import InputError
-from roboasm.pipeline.records import AttemptRecord, RunRecord, StepRecord
+from roboasm.records import AttemptRecord, RunRecord, StepRecord
 from roboasm.types import Subtask
 
 __all__ = ["DB_NAME", "RunStore", "now"]

@@ -17,16 +17,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from roboasm.boxes import Box, corners, moved
+from roboasm.boxes import Box, corners, extent, moved
+from roboasm.constants import APPROACH, APPROACH_CLEARANCE
 from roboasm.design.folder import DesignFolder
 from roboasm.design.model import Assembly, BoundingBox, load_assembly
 from roboasm.design.sequence import PartIndex
 from roboasm.errors import ConfigError, valid_names
 from roboasm.types import Pose
 from roboasm.workcell.config import WorkcellConfig, load_workcell_config
-from roboasm.workcell.grasps import standoff
 
-__all__ = ["Layout", "load_layout", "matching_parts"]
+__all__ = ["Layout", "load_layout", "matching_parts", "standoff"]
 
 _BIN_FLOOR, _BIN_WALL, _BIN_GAP = 0.01, 0.01, 0.004
 
@@ -219,3 +219,13 @@ def _grasps(config: WorkcellConfig, assembly: Assembly, where: str) -> dict[tupl
         for pid in matching_parts(assembly, g.part, f"{where}: grasps"):
             out[(pid, g.gripper)] = g.pose.pose(frame=f"part:{pid}")
     return out
+
+
+def standoff(part: Box, host: Box | None, direction: NDArray[np.float64]) -> float:
+    """How far the approach frame stands off the mate along ``direction``: the part's leading face
+    clear of the host's near face by ``APPROACH_CLEARANCE``, at least ``APPROACH``; boxes and
+    direction in one frame."""
+    if host is None:
+        return APPROACH
+    lead, start = extent(*part, direction)[1], extent(*host, direction)[0]
+    return max(APPROACH, lead - start + APPROACH_CLEARANCE)

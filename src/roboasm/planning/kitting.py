@@ -25,8 +25,8 @@ from numpy.typing import NDArray
 
 from roboasm.boxes import corners
 from roboasm.constants import NEAR
+from roboasm.planning.grasps import Grasp, Rect, Rest, Shape, pose_spec, tray_zones
 from roboasm.workcell.config import PoseSpec, TrayConfig, WorkcellConfig
-from roboasm.workcell.grasps import Grasp, Rect, Rest, Shape, pose_spec, tray_zones
 
 __all__ = ["GRID", "REACH", "Item", "kit_layout", "pack", "rests"]
 

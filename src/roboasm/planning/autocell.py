@@ -9,8 +9,8 @@ what is design-specific; slots and grasps the cell already has are kept.
   ``chuck`` holds anything else from below; a pocket takes parts that hang below the base part, a
   riser lifts it where parts beside it would come lower than the jaws' top (wheels beside a block).
 * Grasps: every (part, gripper) pair where the gripper holds the class, the mass and the width
-  gets a grasp frame (:mod:`roboasm.workcell.grasps`); parts nobody can hold are ``unholdable``.
-* Kit: one slot per part, each in a stable rest, packed into the tray (:mod:`roboasm.workcell.kitting`),
+  gets a grasp frame (:mod:`roboasm.planning.grasps`); parts nobody can hold are ``unholdable``.
+* Kit: one slot per part, each in a stable rest, packed into the tray (:mod:`roboasm.planning.kitting`),
   which grows as far as both robots reach.
 """
 
@@ -30,10 +30,10 @@ from numpy.typing import NDArray
 from roboasm.constants import SLENDER
 from roboasm.design.model import THREADED_CLASSES, Assembly
 from roboasm.errors import ConfigError
+from roboasm.planning.grasps import Grasp, Mate, Rest, Shape, plan_grasp, pose_spec, shapes, standoff
+from roboasm.planning.kitting import kit_layout, rests
 from roboasm.types import Pose
 from roboasm.workcell.config import GraspConfig, GripperConfig, PoseSpec, ViseConfig, WorkcellConfig
-from roboasm.workcell.grasps import Grasp, Mate, Rest, Shape, plan_grasp, pose_spec, shapes, standoff
-from roboasm.workcell.kitting import kit_layout, rests
 from roboasm.workcell.layout import matching_parts
 
 __all__ = ["AutoCell", "auto_workcell", "load_default_cell", "workcell_toml"]

@@ -2,7 +2,7 @@
 
 For each target and each robot, every inverse-kinematics branch within the joint limits is tested
 for collisions as one configuration: the robot carries the tool (and the part) among the cell as
-it is at that moment of the job (see :mod:`roboasm.workcell.reach.targets`). No motion is
+it is at that moment of the job (see :mod:`roboasm.planning.reach.targets`). No motion is
 planned, so a path between two reachable poses is not proven. A target no robot reaches is a
 problem; a robot's answer says why it fails (the IK reason with numbers, or the contacts).
 """
@@ -14,9 +14,9 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 
 from roboasm.api.errors import CollisionError
+from roboasm.planning.reach.report import Collision, ReachRow, RobotReach
+from roboasm.planning.reach.targets import Mat, Target, Targets
 from roboasm.workcell import kinematics
-from roboasm.workcell.reach.report import Collision, ReachRow, RobotReach
-from roboasm.workcell.reach.targets import Mat, Target, Targets
 from roboasm.workcell.state import CellState
 
 __all__ = ["Checker"]

@@ -15,10 +15,10 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from roboasm.planning.reach.checks import Checker
+from roboasm.planning.reach.report import Collision, ReachRow
+from roboasm.planning.reach.targets import Mat, Target, Targets
 from roboasm.workcell import kinematics
-from roboasm.workcell.reach.checks import Checker
-from roboasm.workcell.reach.report import Collision, ReachRow
-from roboasm.workcell.reach.targets import Mat, Target, Targets
 
 __all__ = ["MARGIN", "Suggester"]
 

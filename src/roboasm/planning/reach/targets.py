@@ -20,9 +20,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from roboasm.boxes import moved
+from roboasm.planning.reach.report import Kind
 from roboasm.types import Pose
 from roboasm.workcell.layout import Layout
-from roboasm.workcell.reach.report import Kind
 from roboasm.workcell.sim import Simulation
 from roboasm.workcell.state import Attachment, CellState, ToolPlace
 

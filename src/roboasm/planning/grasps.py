@@ -24,10 +24,11 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from roboasm.boxes import Box, corners, extent
-from roboasm.constants import APPROACH, APPROACH_CLEARANCE, END_MARGIN
+from roboasm.boxes import corners
+from roboasm.constants import END_MARGIN
 from roboasm.design.model import Assembly, Part
 from roboasm.workcell.config import GripperConfig, PoseSpec
+from roboasm.workcell.layout import standoff
 
 __all__ = [
     "FINGER",
@@ -184,16 +185,6 @@ class Mate:
     travel: float
     obstacles: list[tuple[str, Mat, Mat]]
     slender: bool
-
-
-def standoff(part: Box, host: Box | None, direction: Mat) -> float:
-    """How far the approach frame stands off the mate along ``direction``: the part's leading face
-    clear of the host's near face by ``APPROACH_CLEARANCE``, at least ``APPROACH``; boxes and
-    direction in one frame."""
-    if host is None:
-        return APPROACH
-    lead, start = extent(*part, direction)[1], extent(*host, direction)[0]
-    return max(APPROACH, lead - start + APPROACH_CLEARANCE)
 
 
 @dataclass(frozen=True)
