@@ -167,10 +167,13 @@ def test_parts_no_gripper_can_hold_are_named_with_the_reason(tmp_path: Path) -> 
     pulley = load_assembly(PULLEY / "assembly.json")
     odd = _changed(_changed(pulley, "part_04", part_class="spring"), "part_03", mass=5.0)
     cell = auto_workcell(odd, folder=PULLEY)
-    assert set(cell.unholdable) == {"part_03", "part_04"}
-    assert "no gripper holds class 'spring'" in cell.unholdable["part_04"]
+    assert set(cell.unholdable) == {"part_03"}
     assert cell.unholdable["part_03"].startswith("too heavy")
     assert not any(g.part in cell.unholdable for g in cell.config.grasps)
+    # a class no gripper names is a hint, not a gate: the fingers that fit hold it, one gripper
+    (spring,) = [g for g in cell.config.grasps if g.part == "part_04"]
+    classes = {g.name: g.holds.classes for g in cell.config.grippers}
+    assert "spring" not in classes[spring.gripper]
     folder = _design_copy(PULLEY, tmp_path / "design")
     (folder / "assembly.json").write_text(odd.to_json())
     (folder / "workcell.toml").write_text(workcell_toml(cell.config))

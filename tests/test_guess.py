@@ -25,6 +25,20 @@ from roboasm.design.guess import guess_entry, words
         ("V-Belt-Pulley-60mm-Brass", "pulley", "pulley", "brass"),
         ("HexNut", "hex nut", "nut", "steel"),
         ("QX-4471", "qx", "part", "steel"),
+        # abbreviations engineers write (fastener catalogues, drawing practice)
+        ("SHCS-M5x16-91290A228", "socket head cap screw", "screw", "steel"),
+        ("BHCS-M4x10-A2", "button head cap screw", "screw", "steel"),
+        ("FHCS-M3x8", "flat head cap screw", "screw", "steel"),
+        ("SHSS-M6x20", "shoulder screw", "screw", "steel"),
+        ("DP-4x12-98381A471-Dowel", "dowel pin", "pin", "steel"),
+        ("AX-6mm-SS303-Rod-L84", "axle", "axle", "ss303"),
+        ("WHL-32x12-TPE-Shore85A", "wheel", "wheel", "tpe"),
+        ("CAP-6mm-PushOn-Nylon", "push-on cap", "cap", "nylon"),
+        ("BRG-608ZZ", "bearing", "bearing", "steel"),
+        ("WSHR-M5-ISO7089-A2", "washer", "washer", "steel"),
+        ("STDF-M3x20-Hex", "standoff", "standoff", "steel"),
+        ("CH-2210-Chassis-ABS-v3", "chassis", "block", "abs"),
+        ("BRKT-Angle-50x40x6-AL6061", "bracket", "bracket", "al6061"),
     ],
 )
 def test_the_head_noun_decides(name: str, description: str, klass: str, material: str) -> None:

@@ -4,7 +4,6 @@ planner: a verified run without any hand edit, and a readable reachability repor
 from __future__ import annotations
 
 import json
-import re
 from collections.abc import Callable
 from pathlib import Path
 
@@ -17,25 +16,29 @@ from roboasm.design.synthetic import write_synthetic
 from roboasm.pipeline.budget import RunOptions
 from roboasm.pipeline.init import init_design
 from roboasm.pipeline.jobs import start_run
+from roboasm.workcell.config import load_workcell_config
 
 from .conftest import ROOT
 
 
-def test_the_users_cell_and_what_it_cannot_hold(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """With the truck's cell (no small gripper, no plate gripper) the pins and plates are named, with why."""
+def test_the_users_cell_holds_what_its_fingers_fit(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """With the truck's cell (no small gripper, no plate gripper, so no gripper names pins or plates
+    among its classes) the grippers whose fingers fit hold the pins and plates: a class is a hint."""
     design = GENERATORS["dowel_plate"](tmp_path / "plate.step", 2)
     truck_cell = ROOT / "examples" / "skateboard_truck" / "workcell.toml"
-    with pytest.raises(SystemExit) as stop:
-        main(["init", str(design.path), "--out", str(tmp_path / "plate"), "--workcell", str(truck_cell)])
+    main(["init", str(design.path), "--out", str(tmp_path / "plate"), "--workcell", str(truck_cell)])
     err = capsys.readouterr().err
-    assert stop.value.code == 1
-    unheld = re.findall(r"^no gripper can hold (part_\d+): no gripper holds class '(\w+)'", err, flags=re.M)
-    descriptions = yaml.safe_load((tmp_path / "plate" / "descriptions.yaml").read_text())
-    classes = sorted(entry["class"] for entry in descriptions.values())
-    assert sorted(klass for _, klass in unheld) == ["pin", "pin", "plate", "plate"] == classes
-    assert "next: roboasm run" not in err and err.splitlines()[-1].startswith("not ready: ")
+    assert "next: roboasm run" in err and "no gripper can hold" not in err
     cell = (tmp_path / "plate" / "workcell.toml").read_text()
     assert "kingpin_gripper" in cell and "small_gripper" not in cell
+    config = load_workcell_config(tmp_path / "plate" / "workcell.toml")
+    classes = {g.name: g.holds.classes for g in config.grippers}
+    descriptions = yaml.safe_load((tmp_path / "plate" / "descriptions.yaml").read_text())
+    assert sorted(entry["class"] for entry in descriptions.values()) == ["pin", "pin", "plate", "plate"]
+    held = {g.gripper for g in config.grasps}
+    assert held and all(not {"pin", "plate"} & set(classes[g]) for g in held)
 
 
 @pytest.mark.parametrize(
@@ -126,17 +129,19 @@ def test_random_names_are_guessed_by_shape_and_assembled(tmp_path: Path) -> None
     assert (behaviors.count("Fasten"), behaviors.count("Insert"), behaviors.count("Place")) == (2, 7, 1)
 
 
-def test_bolts_from_below_are_a_problem_not_a_next_step(
+def test_bolts_from_below_make_the_search_choose_another_set_up(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     design = write_synthetic(tmp_path / "below.step", 4, seed=3, bolts_from_below=True)
     folder = tmp_path / "below"
-    with pytest.raises(SystemExit) as stop:
-        main(["init", str(design.path), "--out", str(folder)])
-    assert stop.value.code == 1
+    main(["init", str(design.path), "--out", str(folder)])
     lines = capsys.readouterr().err.splitlines()
-    assert "problem: part_02 goes in from below: not doable in this cell (see the warning)" in lines
-    assert lines[-1] == f"not ready: 3 problems above; {folder} is kept as written"
-    assert not any(line.startswith("next: roboasm run") for line in lines)
-    written = ("design.toml", "descriptions.yaml", "assembly.json", "workcell.toml", "reachability.txt")
-    assert [name for name in written if not (folder / name).is_file()] == []
+    chosen = next(line for line in lines if "base part and orientation:" in line)
+    assert chosen.endswith(": feasible")
+    tried = [line for line in lines if line.strip().startswith("tried:")]
+    assert tried and all("goes in from below" in line for line in tried)  # the plate as drawn first
+    assert lines[-1].startswith("next: roboasm run")
+    assembly = json.loads((folder / "assembly.json").read_text())
+    assert not [s for s in assembly["sequence"] if s.get("host") and s["direction"][2] > 0.5]
+    assert "reachability.txt" in {p.name for p in folder.iterdir()}
+    assert (folder / "reachability.txt").read_text().splitlines()[0] == chosen.strip()

@@ -82,8 +82,8 @@ def test_every_feedback_path_then_a_verified_pick(kind: str, layout: Layout, tmp
     feedback = [j.feedback for j in result.judgements[:4]]
     assert "SyntaxError" in feedback[0] and "unreachable position" in feedback[1]
     assert feedback[2].splitlines() == [
-        "[run] GraspError: ratcheting_gripper cannot hold part_02 (bolt): it holds nut; tools that can: "
-        "kingpin_gripper",
+        "[run] GraspError: ratcheting_gripper cannot hold part_02 (bolt): it holds nut and the cell gives "
+        "it no grasp frame for part_02; tools that can: kingpin_gripper",
         "line 8: arm.gripper.grasp('part_02')",
     ]
     assert "holds nothing, not" in feedback[3]

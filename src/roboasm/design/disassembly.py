@@ -16,7 +16,7 @@ thinner than a step could tunnel; steps are capped at 5 mm.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,11 +26,18 @@ from numpy.typing import NDArray
 from roboasm.boxes import extent
 from roboasm.design.geometry import CylinderFit, boxes_overlap, common_volume, place, shape_bbox
 
-__all__ = ["Removal", "derive_removals"]
+__all__ = ["Holdable", "Removal", "derive_removals"]
 
 _AXES = [
-    np.array(v, dtype=float) for v in ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))
+    np.array(v, dtype=float) for v in ((0, 0, 1), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, -1))
 ]
+"""Removal directions tried after the joint axes: up first (in the assembly frame +z is up in the
+fixture, so a part removed upward goes in from above), then sideways, down last."""
+
+Holdable = Callable[[int, NDArray[np.float64], frozenset[int]], bool]
+"""``holdable(part, insertion direction, parts present)``: whether something can hold the part at its
+mate while it goes in along the direction with those parts already there (supplied by the caller:
+this module knows no grippers)."""
 _BLOCK_EPS_MM3 = 1e-2
 _MAX_STEP_MM = 5.0
 _MIN_STEP_MM = 0.25
@@ -195,6 +202,8 @@ def derive_removals(
     fits: Sequence[CylinderFit],
     base: int,
     instances: Sequence[tuple[str, NDArray[np.float64]]] | None = None,
+    *,
+    holdable: Holdable | None = None,
 ) -> tuple[list[Removal], list[int]]:
     """Removal order (first removed first) and the parts that could not be removed.
 
@@ -202,13 +211,15 @@ def derive_removals(
     the assembly order it must go in before them.
 
     ``instances`` (product key, 4x4 placement in mm) lets parts with identical relative
-    geometry share sweep results.
+    geometry share sweep results. With ``holdable``, a removal after which the part could be held
+    as it goes back in is preferred to one after which it could not (a pin removed after the bracket
+    it locates, so that it goes in first, while nothing surrounds it).
     """
     planner = _Planner(shapes, {frozenset(c) for c in contacts}, fits, base, instances)
     remaining = set(range(len(shapes)))
     order: list[Removal] = []
     while len(remaining) > 1:
-        removal = _next_removal(planner, remaining)
+        removal = _next_removal(planner, remaining, holdable)
         if removal is None:
             return order, sorted(remaining - {base})
         gone = set(range(len(shapes))) - remaining
@@ -221,20 +232,30 @@ def derive_removals(
     return order, []
 
 
-def _next_removal(planner: _Planner, remaining: set[int]) -> Removal | None:
-    """First pass: only directions leading away from the base part; second pass: any."""
+def _next_removal(planner: _Planner, remaining: set[int], holdable: Holdable | None) -> Removal | None:
+    """Removals after which the part could be held first (with ``holdable``); within those, first
+    only directions leading away from the base part, then any."""
     candidates = sorted(remaining - {planner.base}, key=lambda i: (len(planner.neighbours(i, remaining)), i))
     splits = planner.cut_vertices(remaining) if planner.connected(remaining) else None
-    for away_only in (True, False):
-        for i in candidates:
-            if not _keeps_connected(planner, i, remaining, splits):
-                continue
-            for d in planner.directions(i):
-                if away_only and not planner.leads_away(i, d):
-                    continue
-                if planner.free(i, d, remaining - {i}):
-                    return Removal(i, d)
+    movable = [i for i in candidates if _keeps_connected(planner, i, remaining, splits)]
+    for held in (True, False) if holdable is not None else (False,):
+        for away_only in (True, False):
+            for i in movable:
+                for d in _free_directions(planner, i, remaining, away_only):
+                    if not held or (holdable is not None and holdable(i, -d, frozenset(remaining - {i}))):
+                        return Removal(i, d)
     return None
+
+
+def _free_directions(
+    planner: _Planner, i: int, remaining: set[int], away_only: bool
+) -> list[NDArray[np.float64]]:
+    """The directions along which ``i`` translates free of the other remaining parts."""
+    return [
+        d
+        for d in planner.directions(i)
+        if (not away_only or planner.leads_away(i, d)) and planner.free(i, d, remaining - {i})
+    ]
 
 
 def _keeps_connected(planner: _Planner, i: int, remaining: set[int], splits: set[int] | None) -> bool:

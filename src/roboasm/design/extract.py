@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -37,7 +37,10 @@ from roboasm.design.sequence import PartIndex, steps_from_file, steps_from_remov
 from roboasm.errors import CadError, DesignError
 from roboasm.types import ASSEMBLY_FRAME, Pose, part_id
 
-__all__ = ["ExtractResult", "extract_design", "read_cad"]
+if TYPE_CHECKING:
+    from roboasm.design.disassembly import Holdable
+
+__all__ = ["ExtractResult", "extract_design", "read_cad", "upright"]
 
 
 @dataclass(frozen=True)
@@ -76,13 +79,17 @@ def read_cad(path: Path) -> RawAssembly:
     )
 
 
-def extract_design(source: Path, derive_sequence: bool = True) -> ExtractResult:
-    """Extract the assembly information of ``source`` (CAD file or design folder)."""
+def extract_design(
+    source: Path, derive_sequence: bool = True, holdable: Holdable | None = None
+) -> ExtractResult:
+    """Extract the assembly information of ``source`` (CAD file or design folder); ``holdable`` (part
+    index in file order, insertion direction, parts present) steers the derived sequence toward
+    orders in which every part can be held as it goes in."""
     folder = _folder_of(source)
     config = folder.config() if folder else None
     cad = folder.cad_file() if folder and source.is_dir() else source
     raw = read_cad(cad)
-    return _Builder(raw, folder, config, derive_sequence).build()
+    return _Builder(raw, folder, config, derive_sequence, holdable).build()
 
 
 def _folder_of(source: Path) -> DesignFolder | None:
@@ -106,8 +113,10 @@ class _Builder(RelationsMixin):
         folder: DesignFolder | None,
         config: DesignConfig | None,
         derive: bool,
+        holdable: Holdable | None = None,
     ) -> None:
         self.raw, self.folder, self.config, self.derive = raw, folder, config, derive
+        self.holdable = holdable
         self.ids = [part_id(k + 1, max(2, len(str(len(raw.parts))))) for k in range(len(raw.parts))]
         self.index = PartIndex(self.ids, [p.name for p in raw.parts], [p.path for p in raw.parts])
         self.warnings = list(raw.warnings)
@@ -118,7 +127,8 @@ class _Builder(RelationsMixin):
         densities = [self._material(p)[1] for p in raw.parts]
         props = self._props(np.eye(4))
         base = self._base(props, densities)
-        to_asm: NDArray[np.float64] = np.asarray(np.linalg.inv(raw.parts[base].placement), dtype=float)
+        turn = upright(self.config.up if self.config else "+z")
+        to_asm: NDArray[np.float64] = turn @ np.asarray(np.linalg.inv(raw.parts[base].placement), dtype=float)
         self.to_asm = to_asm
         shapes = self._placed_shapes(to_asm)
         props = self._props(to_asm, shapes)
@@ -266,7 +276,7 @@ class _Builder(RelationsMixin):
 
         pairs = [pair for _, pair in contacts]
         instances = [(_product_key(p.product), _mm(self.to_asm @ p.placement)) for p in self.raw.parts]
-        removals, stuck = derive_removals(shapes, pairs, fits, base, instances)
+        removals, stuck = derive_removals(shapes, pairs, fits, base, instances, holdable=self.holdable)
         if stuck:
             names = ", ".join(f"{self.ids[i]} ({self.raw.parts[i].name})" for i in stuck)
             self.warnings.append(f"no collision-free single-part disassembly found; stuck parts: {names}")
@@ -286,4 +296,22 @@ def _product_key(product: str) -> str:
 def _mm(m: NDArray[np.float64]) -> NDArray[np.float64]:
     out = m.copy()
     out[:3, 3] *= 1e3
+    return out
+
+
+def upright(up: str) -> NDArray[np.float64]:
+    """The 4 x 4 turn that brings the base part's axis ``up`` (``+x`` ... ``-z``) to +z: a quarter or
+    half turn about a horizontal axis, so the base part's x or y stays horizontal."""
+    sign, axis = (1.0 if up[0] == "+" else -1.0), "xyz".index(up[1])
+    out = np.eye(4)
+    if axis == 2:
+        out[:3, :3] = np.diag([1.0, sign, sign])  # -z up: a half turn about x
+    else:
+        src = np.zeros(3)
+        src[axis] = sign
+        hinge = np.cross(src, [0.0, 0.0, 1.0])
+        hinge /= np.linalg.norm(hinge)
+        # a quarter turn about the hinge maps src to +z (Rodrigues with sin = 1, cos = 0)
+        k = np.array([[0, -hinge[2], hinge[1]], [hinge[2], 0, -hinge[0]], [-hinge[1], hinge[0], 0]])
+        out[:3, :3] = np.eye(3) + k + k @ k
     return out

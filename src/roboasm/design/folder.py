@@ -53,6 +53,11 @@ class DesignConfig(_Strict):
     cad: str = Field(min_length=1, description="CAD file relative to the folder (.step/.stp/.json).")
     task: str = "Assemble the design"
     base_part: str | None = Field(default=None, description="Part fixed in the vise; default: heaviest.")
+    up: Literal["+x", "-x", "+y", "-y", "+z", "-z"] = Field(
+        default="+z",
+        description="The axis of the base part's own frame that points up in the fixture: the whole "
+        "assembly is turned with it (roboasm init chooses it by what the cell can do).",
+    )
     collision: Literal["fine", "fast"] = Field(
         default="fine", description="Convex decomposition effort: fine (CoACD defaults) or fast."
     )

@@ -14,9 +14,45 @@ import re
 from roboasm.design.folder import DescriptionEntry
 from roboasm.design.materials import DENSITIES
 
-__all__ = ["RULES", "guess_entry", "material_for", "words"]
+__all__ = ["ABBREVIATIONS", "RULES", "guess_entry", "material_for", "words"]
+
+ABBREVIATIONS: dict[str, tuple[str, ...]] = {
+    "shcs": ("socket", "head", "cap", "screw"),
+    "bhcs": ("button", "head", "cap", "screw"),
+    "fhcs": ("flat", "head", "cap", "screw"),
+    "shss": ("socket", "head", "shoulder", "screw"),
+    "hhcs": ("hex", "head", "cap", "screw"),
+    "smcs": ("socket", "head", "cap", "screw"),
+    "dp": ("dowel", "pin"),
+    "ax": ("axle",),
+    "axl": ("axle",),
+    "whl": ("wheel",),
+    "brg": ("bearing",),
+    "wshr": ("washer",),
+    "wsh": ("washer",),
+    "ch": ("chassis",),
+    "stdf": ("standoff",),
+    "stnd": ("standoff",),
+    "brkt": ("bracket",),
+    "bkt": ("bracket",),
+    "hsg": ("housing",),
+    "plt": ("plate",),
+    "spcr": ("spacer",),
+    "shft": ("shaft",),
+    "blk": ("block",),
+    "lnk": ("link",),
+    "flg": ("flange",),
+    "gr": ("gear",),
+}
+"""Abbreviations engineers write in part names (fastener catalogues: SHCS socket head cap screw,
+BHCS button head, FHCS flat head, SHSS shoulder screw; drawing practice: DP dowel pin, BRG bearing,
+WSHR washer, STDF standoff, ...), read as the words they stand for."""
 
 RULES: tuple[tuple[tuple[str, ...], str, str], ...] = (
+    (("socket", "head", "cap", "screw"), "screw", "socket head cap screw"),
+    (("button", "head", "cap", "screw"), "screw", "button head cap screw"),
+    (("flat", "head", "cap", "screw"), "screw", "flat head cap screw"),
+    (("socket", "head", "shoulder", "screw"), "screw", "shoulder screw"),
     (("hex", "head", "screw"), "screw", "hex head screw"),
     (("socket", "head", "screw"), "screw", "socket head screw"),
     (("cap", "screw"), "screw", "cap screw"),
@@ -46,6 +82,12 @@ RULES: tuple[tuple[tuple[str, ...], str, str], ...] = (
     (("hanger",), "hanger", "hanger"),
     (("spacer",), "washer", "spacer"),
     (("collar",), "washer", "shaft collar"),
+    (("push", "on", "cap"), "cap", "push-on cap"),
+    (("standoff",), "standoff", "standoff"),
+    (("chassis",), "block", "chassis"),
+    (("housing",), "block", "housing"),
+    (("flange",), "plate", "flange"),
+    (("link",), "bracket", "link"),
 )
 """(words that must all appear, class, description), most specific first."""
 
@@ -58,9 +100,14 @@ def words(name: str) -> list[str]:
     return [w for w in re.split(r"[^a-zA-Z]+", spaced.lower()) if w]
 
 
+def _expanded(found: list[str]) -> list[str]:
+    """``words`` with every abbreviation in :data:`ABBREVIATIONS` written out."""
+    return [w for word in found for w in ABBREVIATIONS.get(word, (word,))]
+
+
 def guess_entry(name: str) -> DescriptionEntry:
     """The guessed description, class and material of a part called ``name`` (always ``guess``)."""
-    found = words(name)
+    found = _expanded(words(name))
     best: tuple[int, int] = (-1, 0)
     part_class, description = "part", _fallback(name)
     for needed, klass, text in RULES:
@@ -80,7 +127,8 @@ def _fallback(name: str) -> str:
 
 def material_for(name: str, part_class: str) -> str:
     """The material named in ``name`` (whole words), else the usual one of ``part_class``."""
-    lowered = f" {' '.join(words(name))} "
+    tokens = [w for w in re.split(r"[^a-z0-9]+", name.lower()) if w]  # grades: ss303, al6061
+    lowered = f" {' '.join(words(name))} {' '.join(tokens)} "
     for material in sorted(DENSITIES, key=len, reverse=True):
         if f" {material} " in lowered:
             return material

@@ -5,11 +5,14 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from roboasm.design.extract import ExtractResult, extract_design
 from roboasm.design.model import Assembly
 from roboasm.errors import InputError
+
+if TYPE_CHECKING:
+    from roboasm.design.disassembly import Holdable
 
 __all__ = ["ExtractReport", "extract_to_files", "write_meshes"]
 
@@ -38,10 +41,15 @@ class ExtractReport:
 
 
 def extract_to_files(
-    design: Path, output: Path | None, meshes: bool | None, derive_sequence: bool = True
+    design: Path,
+    output: Path | None,
+    meshes: bool | None,
+    derive_sequence: bool = True,
+    holdable: Holdable | None = None,
 ) -> ExtractReport:
-    """Extract ``design``; write assembly.json (and meshes for a design folder)."""
-    result = extract_design(design, derive_sequence)
+    """Extract ``design``; write assembly.json (and meshes for a design folder); ``holdable`` as
+    for :func:`~roboasm.design.extract.extract_design`."""
+    result = extract_design(design, derive_sequence, holdable)
     want_meshes = design.is_dir() if meshes is None else meshes
     written = reused = 0
     assembly = result.assembly

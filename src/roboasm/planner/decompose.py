@@ -54,8 +54,12 @@ def _plan(label: Behavior, step: Planned) -> Subtask:
 
 
 def choose_tool(facts: CellFacts, part: PartFact) -> ToolFact:
-    """The first tool that can hold ``part`` (class, mass, width), preferring ratcheting if threaded."""
-    able = [t for t in facts.tools if part.part_class in t.holds and part.mass <= t.max_mass]
+    """The first tool that can hold ``part``: of those the cell gives a grasp frame for it, if any
+    (the grasp planner found where their fingers fit), else of those that hold its class; within
+    its mass and width, ratcheting first if threaded."""
+    framed = [t for t in facts.tools if t.name in part.grasp_tools]
+    able = [t for t in framed or facts.tools if part.part_class in t.holds or framed]
+    able = [t for t in able if part.mass <= t.max_mass]
     fits = [t for t in able if t.min_width <= min(part.size) and min(part.size) <= t.max_width] or able
     if not fits:
         fits = list(facts.tools[:1])  # nothing fits: the plan check will say so, naming the tools

@@ -31,9 +31,10 @@ from roboasm.constants import SLENDER
 from roboasm.design.model import THREADED_CLASSES, Assembly
 from roboasm.errors import ConfigError
 from roboasm.planning.grasps import Grasp, Mate, Rest, Shape, plan_grasp, pose_spec, shapes, standoff
+from roboasm.planning.holding import candidate_grippers
 from roboasm.planning.kitting import kit_layout, rests
 from roboasm.types import Pose
-from roboasm.workcell.config import GraspConfig, GripperConfig, PoseSpec, ViseConfig, WorkcellConfig
+from roboasm.workcell.config import GraspConfig, PoseSpec, ViseConfig, WorkcellConfig
 from roboasm.workcell.layout import matching_parts
 
 __all__ = ["AutoCell", "auto_workcell", "load_default_cell", "workcell_toml"]
@@ -45,6 +46,8 @@ _JAW_ROOM = 0.04
 """The open jaws stand this much wider than the part they clamp (room for the fingers, m)."""
 _MAX_JAW_OPENING = 0.25
 _BOXY = 0.5
+_FOOTPRINT_SLACK = 1e-3
+"""A part is within the base part's footprint if its box is, give or take a millimetre (m)."""
 _RISER_CLEAR = 0.01
 """Parts beside the base part clear the jaws' top by this much, on a riser if need be (m)."""
 _SIDEWAYS_HEIGHT = 0.15
@@ -177,8 +180,16 @@ def _vise(assembly: Assembly, geo: dict[str, Shape], vise: ViseConfig, warnings:
 def _pocket(
     base: Shape, others: list[Shape], offset: Mat, warnings: list[str]
 ) -> tuple[float, float, float] | None:
-    """A pocket under the parts that hang below the base part's lowest point, if any do."""
-    hanging = [s for s in others if s.lo[2] < base.lo[2] - 5e-4]
+    """A pocket under the parts that hang below the base part's lowest point within its footprint
+    (a pin through a plate), if any do; parts hanging below beside it (wheels on an axle through a
+    chassis) are lifted clear by a riser instead: a pocket in the vise top would not follow them
+    along their insertion."""
+    lo, hi = base.lo[:2] - _FOOTPRINT_SLACK, base.hi[:2] + _FOOTPRINT_SLACK
+    hanging = [
+        s
+        for s in others
+        if s.lo[2] < base.lo[2] - 5e-4 and bool(np.all(s.lo[:2] >= lo) and np.all(s.hi[:2] <= hi))
+    ]
     if not hanging:
         return None
     reach = np.max(
@@ -308,29 +319,21 @@ def _mates(assembly: Assembly, geo: dict[str, Shape], vise: ViseConfig) -> dict[
     return out
 
 
-def _able(cell: WorkcellConfig, shape: Shape, threaded: bool) -> tuple[list[GripperConfig], str]:
-    """The grippers that hold the part's class and mass, the built-in planner's choice first."""
-    part = shape.part
-    by_class = [g for g in cell.grippers if part.part_class in g.holds.classes]
-    if not by_class:
-        held = sorted({c for g in cell.grippers for c in g.holds.classes})
-        return [], f"no gripper holds class {part.part_class!r} (they hold: {', '.join(held)})"
-    able = [g for g in by_class if part.mass <= g.holds.max_mass]
-    if not able:
-        most = max(g.holds.max_mass for g in by_class)
-        return [], f"too heavy: {part.mass:.2f} kg, its grippers hold up to {most:.2f} kg"
-    smallest = float((shape.local[1] - shape.local[0]).min())
-    able.sort(key=lambda g: not g.holds.min_width <= smallest <= g.holds.max_width)
-    if threaded:
-        able.sort(key=lambda g: not g.ratcheting)
-    return able, ""
+def _one_tier(grasps: list[Grasp], cell: WorkcellConfig, part_class: str) -> list[Grasp]:
+    """The grasps by grippers that hold the part's class where there are any, else the first (of
+    the gripper best suited by width): a gripper of another class is written only where none of its
+    own class can hold it, and one is enough to say how."""
+    own = [g for g in grasps if part_class in cell.gripper(g.gripper).holds.classes]
+    return own or grasps[:1]
 
 
 def _hold(
     cell: WorkcellConfig, shape: Shape, mate: Mate, *, slot: PoseSpec | None, kept: set[tuple[str, str]]
 ) -> tuple[Rest, list[Grasp], str]:
     """The rest and grasps for one part; a reason if no gripper can hold it."""
-    able, why = _able(cell, shape, shape.part.part_class in THREADED_CLASSES and mate.host is not None)
+    able, why = candidate_grippers(
+        cell, shape, shape.part.part_class in THREADED_CLASSES and mate.host is not None
+    )
     if cell.mode == "assorted":
         options = [_bin_rest(shape)]
     else:
@@ -344,10 +347,10 @@ def _hold(
         reasons += [f for f in found if isinstance(f, str)]
         grasps = [f for f in found if isinstance(f, Grasp)]
         if grasps and grasps[0].gripper == able[0].name:
-            return rest, _new(grasps, kept), ""
+            return rest, _new(_one_tier(grasps, cell, shape.part.part_class), kept), ""
         best = best or ((rest, grasps) if grasps else None)
     if best is not None:
-        return best[0], _new(best[1], kept), ""
+        return best[0], _new(_one_tier(best[1], cell, shape.part.part_class), kept), ""
     held = any(p == shape.part.id for p, _ in kept)  # the cell's own grasps hold it
     return options[0], [], "" if held else reasons[0]
 

@@ -26,9 +26,21 @@ from numpy.typing import NDArray
 from roboasm.boxes import corners
 from roboasm.constants import NEAR
 from roboasm.planning.grasps import Grasp, Rect, Rest, Shape, pose_spec, tray_zones
-from roboasm.workcell.config import PoseSpec, TrayConfig, WorkcellConfig
+from roboasm.workcell.config import CradleConfig, PoseSpec, TrayConfig, WorkcellConfig
 
-__all__ = ["GRID", "REACH", "Item", "kit_layout", "pack", "rests"]
+__all__ = [
+    "CRADLED",
+    "CRADLE_DEPTH",
+    "CRADLE_INSET",
+    "CRADLE_RAIL",
+    "GRID",
+    "REACH",
+    "Item",
+    "cradle",
+    "kit_layout",
+    "pack",
+    "rests",
+]
 
 Mat = NDArray[np.float64]
 GRID = 0.005
@@ -45,6 +57,16 @@ _COMPACT = (0.25, 5.0)
 angle (degrees): firmly on a smaller face, or on a compact face (a shaft on its end)."""
 LONG = 3.0
 """A part this many times longer than its next extent may lie on its side."""
+CRADLED = "on its rim in a V-slot"
+"""The rest of a round part that lies on its rim, where no face of it is one to stand on and be
+picked from: the tray gives it a V-slot (:func:`cradle`)."""
+CRADLE_DEPTH = 0.25
+"""A V-slot's rails are this fraction of the part's radius high: they touch its rim 41 degrees
+either side of its lowest line, so rolling out means lifting it a quarter of its radius."""
+CRADLE_RAIL = 0.005
+"""A V-slot's rail is at most this wide (m)."""
+CRADLE_INSET = 0.001
+"""The rails stop this short of the part's faces at either end (m): the fingers close on the faces."""
 
 
 _DOWNS = ((0, 0, -1), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0))
@@ -81,8 +103,48 @@ def rests(shape: Shape, direction: Mat | None) -> list[Rest]:
             found.append(((2, -round(area / _face_scale(size), 1), -push, k), Rest(down, tilt, "flat face")))
         elif side:
             found.append(((3, -push, k), Rest(down, tilt, "on its side")))
+    found += [
+        ((3.5, k), Rest(np.asarray(d, dtype=float), _tilt(np.asarray(d, dtype=float)), CRADLED))
+        for k, d in enumerate(_DOWNS)
+        if _rolls(shape, np.asarray(d, dtype=float))
+    ]
     found.append(((4,), Rest(np.array([0.0, 0.0, -1.0]), np.eye(3), "unstable")))
     return [r for _, r in sorted(found, key=lambda f: f[0])]
+
+
+def _rolls(shape: Shape, down: Mat) -> bool:
+    """A round part lying on its rim when ``down`` faces down: a V-slot in the tray holds it."""
+    return shape.round_axis is not None and abs(float(down @ shape.round_axis)) < 0.5
+
+
+def cradle(shape: Shape, rest: Rest, slot: PoseSpec) -> CradleConfig:
+    """The V-slot under a part that lies on its rim in ``slot`` (a pose on the tray top): rails
+    :data:`CRADLE_DEPTH` of its radius high, as far apart as lets its lowest line touch the tray,
+    each at most :data:`CRADLE_RAIL` wide and no wider than keeps it under the part."""
+    assert shape.round_axis is not None
+    rotation = slot.pose().rotation_matrix()
+    axis = rotation @ (shape.rotation.T @ shape.round_axis)  # in the tray frame
+    size = shape.local[1] - shape.local[0]
+    along = np.abs(shape.rotation.T @ shape.round_axis)
+    radius = float(np.max(size[along < 0.5])) / 2
+    length = float(size @ along)
+    height = CRADLE_DEPTH * radius
+    half_gap = math.sqrt(2 * radius * height - height**2)
+    points = shape.to_part(shape.points) @ rotation.T + np.asarray(slot.position)
+    centre = (points.min(axis=0) + points.max(axis=0)) / 2
+    yaw = math.degrees(math.atan2(float(axis[1]), float(axis[0])))
+    return CradleConfig(
+        pose=PoseSpec(
+            position=(round(float(centre[0]), 6), round(float(centre[1]), 6), 0.0),
+            rpy_deg=(0.0, 0.0, round(yaw, 3)),
+        ),
+        size=(
+            round(max(length - 2 * CRADLE_INSET, CRADLE_INSET), 5),
+            round(2 * half_gap, 5),
+            round(height, 5),
+        ),
+        rail_width=round(min(CRADLE_RAIL, radius - half_gap), 5),
+    )
 
 
 def _face_scale(size: Mat) -> float:
@@ -466,6 +528,7 @@ def _tray(
     """The tray of ``size``, its centre moved by ``shift``, with every slot."""
     pose = tray.pose.pose().matrix()
     slots: dict[str, PoseSpec] = {}
+    cradles = {p: c for p, c in tray.cradles.items() if p in kept}
     for pid, (rest, _) in chosen.items():
         if pid in kept:
             p = kept[pid]
@@ -475,10 +538,17 @@ def _tray(
             continue
         centre, quarter = placed.get(pid, (np.zeros(2), 0))
         slots[pid] = _slot(geo[pid], rest, centre, quarter)
+        if rest.kind == CRADLED:
+            cradles[pid] = cradle(geo[pid], rest, slots[pid])
     moved = pose[:3, :3] @ shift + pose[:3, 3]
     spec = tray.pose.model_copy(update={"position": tuple(round(float(v), 6) for v in moved)})
     return tray.model_copy(
-        update={"size": (round(size[0], 4), round(size[1], 4), tray.size[2]), "pose": spec, "slots": slots}
+        update={
+            "size": (round(size[0], 4), round(size[1], 4), tray.size[2]),
+            "pose": spec,
+            "slots": slots,
+            "cradles": cradles,
+        }
     )
 
 

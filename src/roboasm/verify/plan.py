@@ -18,6 +18,7 @@ from roboasm.errors import valid_names
 from roboasm.failures import Failure
 from roboasm.types import Behavior, Subtask
 from roboasm.workcell.config import WorkcellConfig
+from roboasm.workcell.layout import able_grippers
 
 __all__ = ["verify_plan"]
 
@@ -180,9 +181,8 @@ def _tools(plan: Sequence[Subtask], assembly: Assembly, config: WorkcellConfig) 
             )
             continue
         klass = assembly.part(step.part).part_class
-        holds = config.gripper(tool).holds.classes
-        if klass not in holds:
-            able = [g.name for g in config.grippers if klass in g.holds.classes]
+        able = able_grippers(config, assembly, step.part)
+        if tool not in able:
             out.append(
                 _problem(
                     step,

@@ -21,6 +21,7 @@ from roboasm.types import Pose
 __all__ = [
     "BinConfig",
     "CameraConfig",
+    "CradleConfig",
     "GraspConfig",
     "GripperConfig",
     "HoldSpec",
@@ -141,12 +142,28 @@ class RackConfig(_Strict):
     slots: dict[str, PoseSpec] = Field(description="Gripper name -> slot pose.")
 
 
+class CradleConfig(_Strict):
+    """A V-slot for a round part that lies on its rim (a wheel): two rails on the tray top, either
+    side of the line it rests on, holding it from rolling away."""
+
+    pose: PoseSpec = Field(
+        description="The middle of the line the part rests on, on the tray top; x along its axis."
+    )
+    size: tuple[Positive, Positive, Positive] = Field(
+        description="The rails' length along the part's axis, the gap between them, their height (m)."
+    )
+    rail_width: Positive = 0.005
+
+
 class TrayConfig(_Strict):
     """The kit tray (kitted mode): one slot pose per part, relative to the tray."""
 
     pose: PoseSpec
     size: tuple[Positive, Positive, Positive] = (0.5, 0.35, 0.02)
     slots: dict[str, PoseSpec] = Field(default_factory=dict, description="Part -> slot pose.")
+    cradles: dict[str, CradleConfig] = Field(
+        default_factory=dict, description="Part -> the V-slot it lies in, where it rests on its rim."
+    )
 
 
 class BinConfig(_Strict):

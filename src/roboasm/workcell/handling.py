@@ -31,6 +31,7 @@ from roboasm.boxes import moved
 from roboasm.constants import LEAD_IN_ANGLE_DEG, LEAD_IN_MM, REST_GAP, THREAD_START
 from roboasm.design.model import THREADED_CLASSES
 from roboasm.types import Pose
+from roboasm.workcell.layout import able_grippers
 from roboasm.workcell.state import Attachment
 
 if TYPE_CHECKING:
@@ -99,11 +100,13 @@ class Handler:
         self.sim.note(grasped=part)
 
     def _can_hold(self, tool: str, part: str) -> None:
-        spec, info = self.sim.layout.config.gripper(tool), self.sim.layout.assembly.part(part)
-        if info.part_class not in spec.holds.classes:
-            able = [g.name for g in self.sim.layout.config.grippers if info.part_class in g.holds.classes]
+        layout = self.sim.layout
+        spec, info = layout.config.gripper(tool), layout.assembly.part(part)
+        if (part, tool) not in layout.grasps and info.part_class not in spec.holds.classes:
+            able = able_grippers(layout.config, layout.assembly, part)
             raise GraspError(
-                f"{tool} cannot hold {part} ({info.part_class}): it holds {', '.join(spec.holds.classes)}; "
+                f"{tool} cannot hold {part} ({info.part_class}): it holds {', '.join(spec.holds.classes)} "
+                f"and the cell gives it no grasp frame for {part}; "
                 f"tools that can: {', '.join(able) or 'none'}"
             )
         if info.mass > spec.holds.max_mass:
@@ -172,11 +175,7 @@ class Handler:
         import mujoco
 
         cell = self.sim.cell
-        lo, hi = self.local_box[part]
-        corners = np.array(
-            [[x, y, lo[2]] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])]
-            + [[(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, lo[2]]]
-        )
+        corners = _lowest_face(*self.local_box[part], pose[:3, :3])
         world = (pose[:3, :3] @ corners.T).T + pose[:3, 3]
         bottom = float(world[:, 2].min())
         body = cell.model.body(f"part/{part}").id
@@ -341,3 +340,23 @@ def _local_box(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """A part's bounding box in its own frame (from its box in the assembly frame)."""
     return moved(lo, hi, pose.inverse().matrix())
+
+
+def _lowest_face(lo: Mat, hi: Mat, rotation: Mat) -> Mat:
+    """The four corners and the centre of the face of the box ``lo``..``hi`` (part frame) that faces
+    down most when the part is turned by ``rotation`` (its own -z face only if it stands upright)."""
+    k = int(np.argmax(np.abs(rotation[2])))
+    level = lo[k] if rotation[2, k] > 0 else hi[k]
+    i, j = (a for a in range(3) if a != k)
+    points = []
+    for u, v in [
+        (lo[i], lo[j]),
+        (hi[i], lo[j]),
+        (lo[i], hi[j]),
+        (hi[i], hi[j]),
+        ((lo[i] + hi[i]) / 2, (lo[j] + hi[j]) / 2),
+    ]:
+        point = np.zeros(3)
+        point[[i, j, k]] = (u, v, level)
+        points.append(point)
+    return np.array(points)

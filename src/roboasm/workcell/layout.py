@@ -26,7 +26,7 @@ from roboasm.errors import ConfigError, valid_names
 from roboasm.types import Pose
 from roboasm.workcell.config import WorkcellConfig, load_workcell_config
 
-__all__ = ["Layout", "load_layout", "matching_parts", "standoff"]
+__all__ = ["Layout", "able_grippers", "load_layout", "matching_parts", "standoff"]
 
 _BIN_FLOOR, _BIN_WALL, _BIN_GAP = 0.01, 0.01, 0.004
 
@@ -67,10 +67,15 @@ class Layout:
         direction = np.asarray(step.direction if step and step.direction else (0.0, 0.0, -1.0), dtype=float)
         host = None if step is None or step.host is None else _box(self.assembly.part(step.host).bbox)
         back = standoff(_box(self.assembly.part(part).bbox), host, direction)
-        base = self.part_mate[self.assembly.base_part].matrix()
         out = self.part_mate[part].matrix()
-        out[:3, 3] -= back * (base[:3, :3] @ direction)
+        out[:3, 3] -= back * (self.assembly_to_world()[:3, :3] @ direction)
         return Pose.from_matrix(out)
+
+    def assembly_to_world(self) -> NDArray[np.float64]:
+        """The 4 x 4 transform of assembly-frame coordinates (the base part turned upright by
+        ``design.toml``'s ``up``) into the world, with the base part at its vise pose."""
+        base = self.assembly.part(self.assembly.base_part).pose.matrix()
+        return np.asarray(self.part_mate[self.assembly.base_part].matrix() @ np.linalg.inv(base), dtype=float)
 
 
 def _box(bbox: BoundingBox) -> Box:
@@ -91,6 +96,23 @@ def matching_parts(assembly: Assembly, ref: str, where: str) -> list[str]:
         [p.id for p in assembly.parts], [p.name for p in assembly.parts], [p.path for p in assembly.parts]
     )
     return [index.ids[index.resolve(ref, where)]]
+
+
+def able_grippers(config: WorkcellConfig, assembly: Assembly, part: str) -> list[str]:
+    """The grippers that may hold ``part``: those whose classes name its class, and those the cell
+    gives a grasp frame for it (``roboasm init`` writes one where a gripper's fingers fit the part,
+    whatever its class: a class is a guess from a name)."""
+    klass = assembly.part(part).part_class
+    framed = {g.gripper for g in config.grasps if part in _quiet_matches(assembly, g.part)}
+    return [g.name for g in config.grippers if klass in g.holds.classes or g.name in framed]
+
+
+def _quiet_matches(assembly: Assembly, ref: str) -> list[str]:
+    """:func:`matching_parts`, or none where ``ref`` names no part (the layout reports that)."""
+    try:
+        return matching_parts(assembly, ref, "workcell.toml")
+    except ConfigError:
+        return []
 
 
 def load_layout(design: Path) -> Layout:

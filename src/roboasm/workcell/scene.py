@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from roboasm.types import Pose
-from roboasm.workcell.config import GripperConfig
+from roboasm.workcell.config import CradleConfig, GripperConfig
 from roboasm.workcell.layout import Layout
 
 __all__ = ["CLASS_COLOURS", "build_scene_xml", "part_body", "tool_body"]
@@ -57,6 +57,16 @@ def _fmt(values: Sequence[float] | NDArray[np.float64]) -> str:
 
 def _placed(parent: ET.Element, tag: str, pose: Pose, **attrs: str) -> ET.Element:
     return ET.SubElement(parent, tag, {"pos": _fmt(pose.position), "quat": _fmt(pose.quaternion), **attrs})
+
+
+def _cradle(tray: ET.Element, part: str, cradle: CradleConfig, top: float) -> None:
+    """The two rails of a part's V-slot, on the tray top (``top`` above the tray's frame)."""
+    length, gap, height = cradle.size
+    pose = Pose(position=(0.0, 0.0, top)).compose(cradle.pose.pose())
+    w, q = cradle.rail_width, pose.quaternion
+    for side, sign in (("a", 1.0), ("b", -1.0)):
+        centre = pose.compose(Pose(position=(0.0, sign * (gap + w) / 2, height / 2))).position
+        _box(tray, f"tray/cradle/{part}/{side}", centre, (length, w, height), _FIXTURE["tray"], quat=_fmt(q))
 
 
 def _box(
@@ -105,6 +115,8 @@ def _fixtures(world: ET.Element, layout: Layout) -> None:
         tray = _placed(world, "body", cfg.tray.pose.pose(), name="tray")
         sx, sy, sz = cfg.tray.size
         _box(tray, "tray", (0, 0, sz / 2), (sx, sy, sz), _FIXTURE["tray"])
+        for part, cradle in cfg.tray.cradles.items():
+            _cradle(tray, part, cradle, sz)
     if cfg.bin is not None:
         _bin(world, layout)
     vise = _placed(world, "body", cfg.vise.pose.pose(), name="vise")

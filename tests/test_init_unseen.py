@@ -1,0 +1,94 @@
+"""The issue's two ordinary assemblies, written the way engineers name parts, assemble after
+``roboasm init`` with no hand edit: base part, orientation, sequence and grippers decided together by
+what the cell can do (the rest of the corpus is ``benchmarks/bench_designs.py``'s)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from roboasm.design.corpus import CORPUS
+from roboasm.design.extract import extract_design
+from roboasm.pipeline.budget import RunOptions
+from roboasm.pipeline.init import InitReport, init_design
+from roboasm.pipeline.jobs import start_run
+
+
+def _init(kind: str, root: Path) -> tuple[InitReport, dict[str, str]]:
+    design = CORPUS[kind](root / f"{kind}.step", 0)
+    report = init_design(design.path, root / kind)
+    assembly = json.loads((root / kind / "assembly.json").read_text())
+    return report, {p["name"]: p["id"] for p in assembly["parts"]}
+
+
+def _run(folder: Path, out: Path) -> None:
+    outcome = start_run(folder, "Assemble it", "builtin", out, RunOptions(pictures=False, max_calls=None))
+    assert outcome.ok, outcome.record.stop_reason
+
+
+def _wheels_lie_in_v_slots(folder: Path, wheels: list[str]) -> None:
+    """Every wheel has a V-slot: two rails in the scene, either side of its lowest line, under it."""
+    import mujoco
+
+    from roboasm.workcell.layout import load_layout
+    from roboasm.workcell.sim import Simulation
+
+    layout = load_layout(folder)
+    assert layout.config.tray is not None and set(layout.config.tray.cradles) == set(wheels)
+    sim = Simulation(layout)
+    model = sim.cell.model
+    for wheel in wheels:
+        rails = [model.geom(f"tray/cradle/{wheel}/{side}").id for side in "ab"]
+        mujoco.mj_forward(model, sim.cell.data)
+        centres = [sim.cell.data.geom_xpos[g] for g in rails]
+        slot = layout.part_start[wheel].position
+        gap = layout.config.tray.cradles[wheel].size[1]
+        assert abs(float(np.linalg.norm(centres[0] - centres[1]))) > gap  # on either side, apart
+        assert np.allclose((centres[0][:2] + centres[1][:2]) / 2, slot[:2], atol=0.02)
+
+
+def _order(folder: Path) -> list[str]:
+    assembly = json.loads((folder / "assembly.json").read_text())
+    return [s["part"] for s in sorted(assembly["sequence"], key=lambda s: s["index"])]
+
+
+@pytest.mark.slow
+def test_the_toy_car_is_built_on_its_chassis_and_assembles(tmp_path: Path) -> None:
+    report, ids = _init("toy_car", tmp_path)
+    assert report.ready, report.lines()
+    chassis = ids["CH-2210-Chassis-ABS-v3"]
+    design = (tmp_path / "toy_car" / "design.toml").read_text()
+    assert 'up = "+z"' in design and "CH-2210-Chassis-ABS-v3" in design
+    assert report.reach[0].startswith(f"base part and orientation: {chassis} (CH-2210-Chassis-ABS-v3), +z up")
+    # the cabin is the largest part: the old rule made it the base, with the chassis going in from below
+    assert max(
+        json.loads((tmp_path / "toy_car" / "assembly.json").read_text())["parts"], key=lambda p: p["volume"]
+    )["name"].startswith("CB-Cabin")
+    order = _order(tmp_path / "toy_car")
+    for k in range(1, 5):  # each wheel before the cap that holds it on
+        assert order.index(ids[f"WHL-32x12-TPE-Shore85A-{k}"]) < order.index(ids[f"CAP-6mm-PushOn-Nylon-{k}"])
+    cell = (tmp_path / "toy_car" / "workcell.toml").read_text()
+    assert "riser" in cell and "pocket" not in cell  # the wheels hang beside the chassis: lifted clear
+    _wheels_lie_in_v_slots(tmp_path / "toy_car", [i for n, i in ids.items() if n.startswith("WHL-")])
+    assert not any("lies unstably" in w for w in report.warnings)
+    _run(tmp_path / "toy_car", tmp_path / "car_run")
+
+
+@pytest.mark.slow
+def test_the_fixture_plates_pins_go_in_before_the_bracket_they_locate(tmp_path: Path) -> None:
+    report, ids = _init("fixture_plate", tmp_path)
+    assert report.ready, report.lines()
+    order = _order(tmp_path / "fixture_plate")
+    bracket = next(i for n, i in ids.items() if n.startswith("BRKT-"))
+    pins = [i for n, i in ids.items() if n.startswith("DP-")]
+    assert len(pins) == 2 and all(order.index(p) < order.index(bracket) for p in pins)
+    # without the grasp check the disassembly takes the pins out first (they slide up through the
+    # bracket's holes), so they would go in last, inside the holes, where no finger reaches them
+    plain = [s.part for s in extract_design(tmp_path / "fixture_plate").assembly.sequence]
+    assert all(plain.index(p) > plain.index(bracket) for p in pins)
+    descriptions = (tmp_path / "fixture_plate" / "descriptions.yaml").read_text()
+    assert "socket head cap screw" in descriptions  # SHCS, read as the catalogue writes it
+    _run(tmp_path / "fixture_plate", tmp_path / "plate_run")
