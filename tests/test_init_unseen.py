@@ -92,3 +92,26 @@ def test_the_fixture_plates_pins_go_in_before_the_bracket_they_locate(tmp_path: 
     descriptions = (tmp_path / "fixture_plate" / "descriptions.yaml").read_text()
     assert "socket head cap screw" in descriptions  # SHCS, read as the catalogue writes it
     _run(tmp_path / "fixture_plate", tmp_path / "plate_run")
+
+
+@pytest.mark.slow
+def test_the_casters_nut_is_run_down_by_a_ratcheting_tool(tmp_path: Path) -> None:
+    """A ratchet is an ability, not a class: the nut that runs down the axle bolt gets a grasp only
+    from a ratcheting gripper, and the run fastens it with one."""
+    from roboasm.workcell.config import load_workcell_config
+
+    report, ids = _init("caster", tmp_path)
+    assert report.ready, report.lines()
+    config = load_workcell_config(tmp_path / "caster" / "workcell.toml")
+    nuts = [i for n, i in ids.items() if n.startswith("NUT-")]
+    assert nuts
+    ratcheting = {g.name for g in config.grippers if g.ratcheting}
+    for nut in nuts:
+        held = {g.gripper for g in config.grasps if g.part == nut}
+        assert held and held <= ratcheting
+    outcome = start_run(
+        tmp_path / "caster", "Assemble it", "builtin", tmp_path / "run", RunOptions(pictures=False)
+    )
+    assert outcome.ok, outcome.record.stop_reason
+    fastened = [s for s in outcome.record.plan if s.behavior == "Fasten"]
+    assert {s.part for s in fastened} >= set(nuts)

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from roboasm.constants import SLENDER
 from roboasm.design.disassembly import Holdable
-from roboasm.design.model import Assembly
+from roboasm.design.model import THREADED_CLASSES, Assembly
 from roboasm.planning.grasps import Grasp, Mate, Shape, plan_grasp, shapes
 from roboasm.planning.kitting import rests
 from roboasm.workcell.config import GripperConfig, WorkcellConfig
@@ -33,22 +33,24 @@ _TOUCH = 1e-4
 def candidate_grippers(cell: WorkcellConfig, shape: Shape, threaded: bool) -> tuple[list[GripperConfig], str]:
     """The grippers that may hold the part, best first; why none may.
 
-    Mass is a gate (each gripper's limit). The rest only orders them: those whose classes name the
-    part's class first (a class is a guess from a name, a hint), a ratcheting one first for a part
-    that runs down a thread, then those whose width range takes the part's narrowest extent. Whether
-    one holds it is the grasp planner's question: the width across its fingers at the grasp, the
-    finger length, what is already there.
+    Mass is a gate (each gripper's limit), and so is a ratchet for a part that runs down a thread
+    (``threaded``): only a ratcheting tool can fasten it, where the rack has one. The rest only
+    orders them: those whose classes name the part's class first (a class is a guess from a name, a
+    hint), then those whose width range takes the part's narrowest extent. Whether one holds it is
+    the grasp planner's question: the width across its fingers at the grasp, the finger length,
+    what is already there.
     """
     part = shape.part
     able = [g for g in cell.grippers if part.mass <= g.holds.max_mass]
     if not able:
         most = max(g.holds.max_mass for g in cell.grippers)
         return [], f"too heavy: {part.mass:.2f} kg, the grippers hold up to {most:.2f} kg"
+    if threaded and any(g.ratcheting for g in able):
+        able = [g for g in able if g.ratcheting]
     smallest = float((shape.local[1] - shape.local[0]).min())
     able.sort(
         key=lambda g: (
             part.part_class not in g.holds.classes,
-            threaded and not g.ratcheting,
             not g.holds.min_width <= smallest <= g.holds.max_width,
         )
     )
@@ -74,7 +76,7 @@ def holdable_in(assembly: Assembly, folder: Path | None, cell: WorkcellConfig) -
 
 def _can_hold(cell: WorkcellConfig, shape: Shape, direction: Mat, placed: list[Shape]) -> bool:
     """Some tray rest and candidate gripper give a grasp clear of ``placed`` along ``direction``."""
-    able, _ = candidate_grippers(cell, shape, threaded=False)
+    able, _ = candidate_grippers(cell, shape, threaded=shape.part.part_class in THREADED_CLASSES)
     mate = _mate(shape, direction, placed)
     return any(
         isinstance(plan_grasp(shape, rest, g, mate), Grasp) for rest in rests(shape, direction) for g in able
