@@ -39,6 +39,10 @@ from roboasm.design.guess import guess_entry, words
         ("STDF-M3x20-Hex", "standoff", "standoff", "steel"),
         ("CH-2210-Chassis-ABS-v3", "chassis", "block", "abs"),
         ("BRKT-Angle-50x40x6-AL6061", "bracket", "bracket", "al6061"),
+        # an abbreviation is read only where the name's own words name no kind of part
+        ("HEX-NUT-M6-GR8", "hex nut", "nut", "steel"),
+        ("Shaft-DP-Coated", "shaft", "shaft", "steel"),
+        ("Bracket-Ti-GR5", "bracket", "bracket", "aluminium"),
     ],
 )
 def test_the_head_noun_decides(name: str, description: str, klass: str, material: str) -> None:

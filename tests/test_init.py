@@ -37,8 +37,9 @@ def test_the_users_cell_holds_what_its_fingers_fit(
     classes = {g.name: g.holds.classes for g in config.grippers}
     descriptions = yaml.safe_load((tmp_path / "plate" / "descriptions.yaml").read_text())
     assert sorted(entry["class"] for entry in descriptions.values()) == ["pin", "pin", "plate", "plate"]
-    held = {g.gripper for g in config.grasps}
-    assert held and all(not {"pin", "plate"} & set(classes[g]) for g in held)
+    parts = {p["id"] for p in json.loads((tmp_path / "plate" / "assembly.json").read_text())["parts"]}
+    assert {g.part for g in config.grasps} == parts  # every part, pins and plates too, has a grasp
+    assert not any({"pin", "plate"} & set(c) for c in classes.values())  # by geometry, not by class
 
 
 @pytest.mark.parametrize(

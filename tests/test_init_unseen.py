@@ -15,6 +15,7 @@ from roboasm.design.extract import extract_design
 from roboasm.pipeline.budget import RunOptions
 from roboasm.pipeline.init import InitReport, init_design
 from roboasm.pipeline.jobs import start_run
+from roboasm.workcell.layout import Layout
 
 
 def _init(kind: str, root: Path) -> tuple[InitReport, dict[str, str]]:
@@ -27,6 +28,9 @@ def _init(kind: str, root: Path) -> tuple[InitReport, dict[str, str]]:
 def _run(folder: Path, out: Path) -> None:
     outcome = start_run(folder, "Assemble it", "builtin", out, RunOptions(pictures=False, max_calls=None))
     assert outcome.ok, outcome.record.stop_reason
+
+
+_WHEEL_DIAMETER = 0.032  # WHL-32x12
 
 
 def _wheels_lie_in_v_slots(folder: Path, wheels: list[str]) -> None:
@@ -44,10 +48,25 @@ def _wheels_lie_in_v_slots(folder: Path, wheels: list[str]) -> None:
         rails = [model.geom(f"tray/cradle/{wheel}/{side}").id for side in "ab"]
         mujoco.mj_forward(model, sim.cell.data)
         centres = [sim.cell.data.geom_xpos[g] for g in rails]
-        slot = layout.part_start[wheel].position
         gap = layout.config.tray.cradles[wheel].size[1]
-        assert abs(float(np.linalg.norm(centres[0] - centres[1]))) > gap  # on either side, apart
-        assert np.allclose((centres[0][:2] + centres[1][:2]) / 2, slot[:2], atol=0.02)
+        apart = float(np.linalg.norm(centres[0] - centres[1]))
+        assert gap < apart < _WHEEL_DIAMETER  # either side of its lowest line, under the wheel
+        assert np.allclose((centres[0][:2] + centres[1][:2]) / 2, _footprint_centre(layout, wheel), atol=1e-3)
+        across = (centres[0] - centres[1]) / apart
+        rail = sim.cell.data.geom_xmat[rails[0]].reshape(3, 3)[:, 0]  # a rail's length
+        assert abs(float(across @ rail)) < 1e-6 and abs(float(across[2])) < 1e-6
+
+
+def _footprint_centre(layout: Layout, part: str) -> np.ndarray:
+    """The middle of the part's box in its tray slot, seen from above (world x, y)."""
+    from roboasm.boxes import corners
+
+    info = layout.assembly.part(part)
+    to_part = np.linalg.inv(info.pose.matrix())
+    box = corners(info.bbox.min, info.bbox.max) @ to_part[:3, :3].T + to_part[:3, 3]
+    slot = layout.part_start[part].matrix()
+    world = box @ slot[:3, :3].T + slot[:3, 3]
+    return np.asarray((world.min(axis=0)[:2] + world.max(axis=0)[:2]) / 2)
 
 
 def _order(folder: Path) -> list[str]:
@@ -85,8 +104,12 @@ def test_the_fixture_plates_pins_go_in_before_the_bracket_they_locate(tmp_path: 
     bracket = next(i for n, i in ids.items() if n.startswith("BRKT-"))
     pins = [i for n, i in ids.items() if n.startswith("DP-")]
     assert len(pins) == 2 and all(order.index(p) < order.index(bracket) for p in pins)
-    # without the grasp check the disassembly takes the pins out first (they slide up through the
-    # bracket's holes), so they would go in last, inside the holes, where no finger reaches them
+    # the order the cell decided is kept in sequence.yaml, so a plain re-extract gives it again
+    again = [s.part for s in extract_design(tmp_path / "fixture_plate").assembly.sequence]
+    assert again == order
+    # without it (and the grasp check) the disassembly takes the pins out first (they slide up
+    # through the bracket's holes), so they would go in last, inside the holes, out of reach
+    (tmp_path / "fixture_plate" / "sequence.yaml").unlink()
     plain = [s.part for s in extract_design(tmp_path / "fixture_plate").assembly.sequence]
     assert all(plain.index(p) > plain.index(bracket) for p in pins)
     descriptions = (tmp_path / "fixture_plate" / "descriptions.yaml").read_text()

@@ -8,7 +8,18 @@ import numpy as np
 import pytest
 
 from roboasm.design.extract import upright
-from roboasm.planning.setup import MOST_CANDIDATES, UPS, Setup, _under, candidates, choose_setup
+from roboasm.planning.setup import (
+    FEASIBLE,
+    MOST_CANDIDATES,
+    NO_SEQUENCE,
+    UNHELD,
+    UNREACHED,
+    UPS,
+    Setup,
+    _under,
+    candidates,
+    choose_setup,
+)
 from roboasm.workcell.handling import _lowest_face
 
 
@@ -45,14 +56,17 @@ class _Assembly:
         return _Part(pid.upper())
 
 
-def _search(monkeypatch: pytest.MonkeyPatch, problems: dict[tuple[str, str], tuple[str, ...]]) -> Setup:
+Judged = tuple[int, tuple[str, ...]]
+
+
+def _search(monkeypatch: pytest.MonkeyPatch, problems: dict[tuple[str, str], Judged]) -> Setup:
     import roboasm.planning.setup as setup_module
 
     order = list(problems)
     monkeypatch.setattr(setup_module, "candidates", lambda assembly, geo: order)
     tried: list[tuple[str, str]] = []
 
-    def attempt(base: str, up: str) -> tuple[str, ...]:
+    def attempt(base: str, up: str) -> Judged:
         tried.append((base, up))
         return problems[(base, up)]
 
@@ -65,9 +79,9 @@ def test_the_search_stops_at_the_first_feasible_candidate(monkeypatch: pytest.Mo
     found = _search(
         monkeypatch,
         {
-            ("cabin", "+z"): ("part_01 goes in from below",),
-            ("chassis", "+z"): (),
-            ("cabin", "-z"): (),
+            ("cabin", "+z"): (NO_SEQUENCE, ("part_01 goes in from below",)),
+            ("chassis", "+z"): (FEASIBLE, ()),
+            ("cabin", "-z"): (FEASIBLE, ()),
         },
     )
     assert (found.chosen.base, found.chosen.up) == ("chassis", "+z")
@@ -78,7 +92,9 @@ def test_the_search_stops_at_the_first_feasible_candidate(monkeypatch: pytest.Mo
 
 
 def test_without_a_feasible_candidate_the_fewest_problems_win(monkeypatch: pytest.MonkeyPatch) -> None:
-    problems = {(f"p{k}", "+z"): tuple(f"problem {j}" for j in range(1 + (k + 3) % 5)) for k in range(20)}
+    problems = {
+        (f"p{k}", "+z"): (UNREACHED, tuple(f"problem {j}" for j in range(1 + (k + 3) % 5))) for k in range(20)
+    }
     found = _search(monkeypatch, problems)
     assert len(found.tried) == MOST_CANDIDATES
     assert len(found.chosen.problems) == 1
@@ -110,3 +126,16 @@ def test_candidates_are_every_host_on_every_face() -> None:
     assert under == sorted(under)  # a part under the base part puts a candidate back
     hanger = next(p.id for p in assembly.parts if "Hanger" in p.name)
     assert _under(geo, hanger, touching[hanger], "+z") == 1  # the base plate is under it as drawn
+
+
+def test_a_candidate_that_got_further_wins_whatever_its_count(monkeypatch: pytest.MonkeyPatch) -> None:
+    """One part from below is worse than two unreached targets: that set-up can be built at all."""
+    found = _search(
+        monkeypatch,
+        {
+            ("plate", "+z"): (NO_SEQUENCE, ("part_02 goes in from below",)),
+            ("plate", "+x"): (UNREACHED, ("approach:part_03: no robot reaches it", "slot:part_04: ...")),
+            ("bolt", "+z"): (UNHELD, ("no gripper holds part_03 at its mate", "and part_05")),
+        },
+    )
+    assert (found.chosen.base, found.chosen.up, found.chosen.stage) == ("plate", "+x", UNREACHED)

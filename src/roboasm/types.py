@@ -5,7 +5,7 @@ API accepts and returns them, the agents read and write them, the run store pers
 
 * :class:`Pose` -- position in metres and a unit quaternion ``(w, x, y, z)`` in a named frame.
   It is the only pose form that a generated script or a language model ever sees; CAD-native
-  millimetres exist only inside the readers. The ``assembly`` frame is fixed to the base part.
+  millimetres exist only inside the readers. The ``assembly`` frame moves with the base part.
 * :data:`PartId` -- the neutral id of one part *instance* (``part_07``). Two wheels are two
   instances with two ids. Names never serve as ids, so privacy aliases and the GLD/DLD
   experiment can hide or replace names without touching identity.
@@ -45,7 +45,8 @@ __all__ = [
 ]
 
 ASSEMBLY_FRAME = "assembly"
-"""Name of the frame fixed to the base part, in which design poses are expressed."""
+"""Name of the frame that moves with the base part (its own frame turned by ``up``), in which design
+poses are expressed."""
 
 PART_ID_PATTERN = r"^part_\d{2,}$"
 PartId = Annotated[str, StringConstraints(pattern=PART_ID_PATTERN)]

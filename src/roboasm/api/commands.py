@@ -266,7 +266,8 @@ class Workcell(Protocol):
         ...
 
     def frame(self, name: str) -> Pose:
-        """A named frame in the world frame, e.g. ``slot:part_03`` or ``approach:part_02``."""
+        """A named frame in the world frame, e.g. ``slot:part_03``, ``approach:part_02``, ``vise``
+        or ``assembly`` (the frame insertion directions are given in)."""
         ...
 
     def grasp_pose(self, part: str, tool: str) -> Pose:

@@ -32,8 +32,8 @@ class PartInfo(_Frozen):
     host: PartId | None = Field(default=None, description="Part it goes onto or into.")
     insert_axis: tuple[float, float, float] | None = Field(
         default=None,
-        description="Unit insertion direction in the assembly frame, which is fixed to the base part: "
-        'in the world, workcell.frame(f"mate:{base}").rotate(insert_axis).',
+        description="Unit insertion direction in the assembly frame, which moves with the base part: "
+        'in the world, workcell.frame("assembly").rotate(insert_axis).',
     )
 
 

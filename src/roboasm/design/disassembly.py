@@ -16,7 +16,7 @@ thinner than a step could tunnel; steps are capped at 5 mm.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -249,13 +249,12 @@ def _next_removal(planner: _Planner, remaining: set[int], holdable: Holdable | N
 
 def _free_directions(
     planner: _Planner, i: int, remaining: set[int], away_only: bool
-) -> list[NDArray[np.float64]]:
-    """The directions along which ``i`` translates free of the other remaining parts."""
-    return [
-        d
-        for d in planner.directions(i)
-        if (not away_only or planner.leads_away(i, d)) and planner.free(i, d, remaining - {i})
-    ]
+) -> Iterator[NDArray[np.float64]]:
+    """The directions along which ``i`` translates free of the other remaining parts, in the
+    planner's order, each swept only when asked for."""
+    for d in planner.directions(i):
+        if (not away_only or planner.leads_away(i, d)) and planner.free(i, d, remaining - {i}):
+            yield d
 
 
 def _keeps_connected(planner: _Planner, i: int, remaining: set[int], splits: set[int] | None) -> bool:

@@ -1,4 +1,4 @@
-"""CAD -> assembly information: read, re-express in the base part's frame, infer, describe.
+"""CAD -> assembly information: read, re-express in the base part's frame (turned by ``up``), infer, describe.
 
 :func:`extract_design` is what ``roboasm extract`` calls. It takes a STEP file, a Fusion 360
 Gallery ``assembly.json`` or a design folder; sidecars (``design.toml``, ``descriptions.yaml``,

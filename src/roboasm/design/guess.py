@@ -42,11 +42,11 @@ ABBREVIATIONS: dict[str, tuple[str, ...]] = {
     "blk": ("block",),
     "lnk": ("link",),
     "flg": ("flange",),
-    "gr": ("gear",),
 }
 """Abbreviations engineers write in part names (fastener catalogues: SHCS socket head cap screw,
 BHCS button head, FHCS flat head, SHSS shoulder screw; drawing practice: DP dowel pin, BRG bearing,
-WSHR washer, STDF standoff, ...), read as the words they stand for."""
+WSHR washer, STDF standoff, ...), read as the words they stand for only where the words of the name
+themselves name no kind of part (``Shaft-DP-Coated`` is a shaft; ``HEX-NUT-M6-GR8`` a nut)."""
 
 RULES: tuple[tuple[tuple[str, ...], str, str], ...] = (
     (("socket", "head", "cap", "screw"), "screw", "socket head cap screw"),
@@ -107,17 +107,24 @@ def _expanded(found: list[str]) -> list[str]:
 
 def guess_entry(name: str) -> DescriptionEntry:
     """The guessed description, class and material of a part called ``name`` (always ``guess``)."""
-    found = _expanded(words(name))
+    found = _best_rule(words(name)) or _best_rule(_expanded(words(name)))
+    part_class, description = found or ("part", _fallback(name))
+    return DescriptionEntry(
+        description=description, part_class=part_class, material=material_for(name, part_class), guess=True
+    )
+
+
+def _best_rule(found: list[str]) -> tuple[str, str] | None:
+    """(class, description) of the rule whose words all appear in ``found`` and come last, the more
+    specific on a tie; None if no rule's words all appear."""
     best: tuple[int, int] = (-1, 0)
-    part_class, description = "part", _fallback(name)
+    out: tuple[str, str] | None = None
     for needed, klass, text in RULES:
         if set(needed) <= set(found):
             rank = (max(len(found) - 1 - found[::-1].index(w) for w in needed), len(needed))
             if rank > best:
-                best, part_class, description = rank, klass, text
-    return DescriptionEntry(
-        description=description, part_class=part_class, material=material_for(name, part_class), guess=True
-    )
+                best, out = rank, (klass, text)
+    return out
 
 
 def _fallback(name: str) -> str:

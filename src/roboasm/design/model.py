@@ -2,7 +2,8 @@
 
 Versioned (:data:`SCHEMA_VERSION`), exported as JSON Schema by ``roboasm schema``. All lengths
 are metres, masses kilograms, volumes cubic metres; every pose and point is in the ``assembly``
-frame, which is fixed to the base part, unless a field says otherwise.
+frame, which moves with the base part (its own frame turned by design.toml's up), unless a field
+says otherwise.
 """
 
 from __future__ import annotations

@@ -151,17 +151,19 @@ def _extract_and_equip(folder: Path, workcell: Path | None, guessed: int) -> Ini
     source = f"{workcell or 'the default cell'}"
     equipped: dict[tuple[str, str], _Equipped] = {}
 
-    def attempt(part: str, up: str) -> tuple[str, ...]:
+    def attempt(part: str, up: str) -> tuple[int, tuple[str, ...]]:
         _set_setup(folder, first.part(part).path, up)
         same = (part, up) == (first.base_part, "+z") and not equipped  # as the files stand
-        equipped[(part, up)] = _equip(folder, base, source, first if same else None)
-        return tuple(equipped[(part, up)].problems)
+        done = equipped[(part, up)] = _equip(folder, base, source, first if same else None)
+        return done.stage, tuple(done.problems)
 
     setup = choose_setup(first, shapes(first, folder), attempt)
     key = (setup.chosen.base, setup.chosen.up)
     if key != (setup.tried[-1].base, setup.tried[-1].up):  # the files hold the last one tried
         attempt(*key)
     done = equipped[key]
+    if done.held_order:
+        _write_sequence(folder, done.assembly)
     assembly = done.assembly
     cell = done.cell or _write_cell(folder, assembly, base, source)
     reach, problems = done.reach or _reachability(folder)
@@ -191,13 +193,28 @@ class _Equipped:
     assembly: Assembly
     cell: AutoCell | None
     reach: tuple[list[str], list[str]] | None
+    held_order: bool = False
+    """The sequence was derived preferring orders in which every part can be held (a cell-aware
+    choice that ``roboasm extract`` alone would not make again: it is written to sequence.yaml)."""
 
     @property
     def problems(self) -> list[str]:
         """What stands in the way of this set-up."""
         upward = [f"{pid} goes in from below" for pid in _upward(self.assembly)]
+        stuck = [] if self.assembly.sequence else ["no sequence: no part-by-part disassembly found"]
         held = [f"no gripper holds {pid} at its mate" for pid in (self.cell.unholdable if self.cell else ())]
-        return [*upward, *held, *(self.reach[1] if self.reach else [])]
+        return [*stuck, *upward, *held, *(self.reach[1] if self.reach else [])]
+
+    @property
+    def stage(self) -> int:
+        """How far its judgement got (:mod:`roboasm.planning.setup`'s stages)."""
+        from roboasm.planning.setup import FEASIBLE, NO_SEQUENCE, UNHELD, UNREACHED
+
+        if self.cell is None or _upward(self.assembly) or not self.assembly.sequence:
+            return NO_SEQUENCE
+        if self.cell.unholdable or self.reach is None:
+            return UNHELD
+        return UNREACHED if self.reach[1] else FEASIBLE
 
 
 def _upward(assembly: Assembly) -> list[str]:
@@ -214,16 +231,42 @@ def _equip(folder: Path, base: WorkcellConfig, source: str, extracted: Assembly 
     from roboasm.planning.holding import holdable_in
 
     assembly = extracted or extract_to_files(folder, None, True).assembly
-    if _upward(assembly):
+    if _upward(assembly) or not assembly.sequence:
         return _Equipped(assembly, None, None)
     cell = _write_cell(folder, assembly, base, source)
+    held = False
     if cell.unholdable and assembly.sequence_derived:
         holdable = holdable_in(assembly, folder, base)
-        assembly = extract_to_files(folder, None, True, holdable=holdable).assembly
-        cell = _write_cell(folder, assembly, base, source)
+        again = extract_to_files(folder, None, True, holdable=holdable).assembly
+        better = _write_cell(folder, again, base, source)
+        held = len(better.unholdable) + len(_upward(again)) < len(cell.unholdable)
+        if held:
+            assembly, cell = again, better
+        else:  # no better: the files go back to the plain order
+            assembly = extract_to_files(folder, None, True).assembly
+            cell = _write_cell(folder, assembly, base, source)
     if _upward(assembly) or cell.unholdable:
-        return _Equipped(assembly, cell, None)
-    return _Equipped(assembly, cell, _reachability(folder))
+        return _Equipped(assembly, cell, None, held)
+    return _Equipped(assembly, cell, _reachability(folder), held)
+
+
+def _write_sequence(folder: Path, assembly: Assembly) -> None:
+    """Write the assembly's sequence to ``sequence.yaml`` (parts by instance path)."""
+    paths = {p.id: p.path for p in assembly.parts}
+    steps: list[dict[str, object]] = []
+    for s in sorted(assembly.sequence, key=lambda s: s.index):
+        step: dict[str, object] = {"part": paths[s.part]}
+        if s.host is not None:
+            step[s.relation if s.relation != "base" else "onto"] = paths[s.host]
+        if s.direction is not None:
+            step["direction"] = [round(float(v), 6) for v in s.direction]
+        steps.append(step)
+    header = (
+        "# Derived by roboasm init: the disassembly order in which every part can be held as it goes in\n"
+        "# (the cell's grippers decided it, so a plain re-extract keeps it from here). Edit freely.\n"
+    )
+    text = yaml.safe_dump({"steps": steps}, sort_keys=False, allow_unicode=True)
+    (folder / "sequence.yaml").write_text(header + text, encoding="utf-8")
 
 
 def _write_cell(folder: Path, assembly: Assembly, base: WorkcellConfig, source: str) -> AutoCell:
@@ -253,7 +296,8 @@ def _for_this_design(config: WorkcellConfig, assembly: Assembly) -> tuple[Workce
     gone = (len(tray.slots) if tray else 0) - len(slots) + len(config.grasps) - len(grasps)
     update: dict[str, object] = {"grasps": grasps}
     if tray is not None:
-        update["tray"] = tray.model_copy(update={"slots": slots})
+        cradles = {k: v for k, v in tray.cradles.items() if known(k)}
+        update["tray"] = tray.model_copy(update={"slots": slots, "cradles": cradles})
     note = [f"{gone} tray slots and grasps of the given workcell name other parts: left out"] if gone else []
     return config.model_copy(update=update), note
 

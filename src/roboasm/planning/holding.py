@@ -28,6 +28,9 @@ __all__ = ["candidate_grippers", "holdable_in"]
 Mat = NDArray[np.float64]
 _TOUCH = 1e-4
 """Boxes this close (m) touch: the extractor's 0.1 mm contact tolerance."""
+_FROM_BELOW = 0.5
+"""An insertion this much upward (z of its unit direction) goes in from below: not held for it (the
+generated cell's rule for a part that goes in upward)."""
 
 
 def candidate_grippers(cell: WorkcellConfig, shape: Shape, threaded: bool) -> tuple[list[GripperConfig], str]:
@@ -65,6 +68,8 @@ def holdable_in(assembly: Assembly, folder: Path | None, cell: WorkcellConfig) -
     memo: dict[tuple[int, tuple[float, ...], frozenset[int]], bool] = {}
 
     def holdable(part: int, direction: Mat, present: frozenset[int]) -> bool:
+        if float(direction[2]) > _FROM_BELOW:  # the robots reach from above and from the sides
+            return False
         key = (part, tuple(np.round(direction, 6)), present)
         if key not in memo:
             placed = [geo[ids[j]] for j in sorted(present)]
@@ -100,7 +105,7 @@ def _host(shape: Shape, direction: Mat, placed: list[Shape]) -> Shape | None:
     """Of the placed parts whose boxes touch the part's, the one farthest along ``direction`` from it
     (what it goes onto or into); None if none touches."""
     touching = [
-        s for s in placed if bool(np.all(s.lo <= shape.hi + 1e-4) and np.all(shape.lo <= s.hi + 1e-4))
+        s for s in placed if bool(np.all(s.lo <= shape.hi + _TOUCH) and np.all(shape.lo <= s.hi + _TOUCH))
     ]
     centre = (shape.lo + shape.hi) / 2
     return max(touching, key=lambda s: float(((s.lo + s.hi) / 2 - centre) @ direction), default=None)

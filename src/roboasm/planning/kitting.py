@@ -117,7 +117,7 @@ def _rolls(shape: Shape, down: Mat) -> bool:
     return shape.round_axis is not None and abs(float(down @ shape.round_axis)) < 0.5
 
 
-def cradle(shape: Shape, rest: Rest, slot: PoseSpec) -> CradleConfig:
+def cradle(shape: Shape, slot: PoseSpec) -> CradleConfig:
     """The V-slot under a part that lies on its rim in ``slot`` (a pose on the tray top): rails
     :data:`CRADLE_DEPTH` of its radius high, as far apart as lets its lowest line touch the tray,
     each at most :data:`CRADLE_RAIL` wide and no wider than keeps it under the part."""
@@ -528,7 +528,7 @@ def _tray(
     """The tray of ``size``, its centre moved by ``shift``, with every slot."""
     pose = tray.pose.pose().matrix()
     slots: dict[str, PoseSpec] = {}
-    cradles = {p: c for p, c in tray.cradles.items() if p in kept}
+    cradles = {p: _shifted(c, shift) for p, c in tray.cradles.items() if p in kept}
     for pid, (rest, _) in chosen.items():
         if pid in kept:
             p = kept[pid]
@@ -539,7 +539,7 @@ def _tray(
         centre, quarter = placed.get(pid, (np.zeros(2), 0))
         slots[pid] = _slot(geo[pid], rest, centre, quarter)
         if rest.kind == CRADLED:
-            cradles[pid] = cradle(geo[pid], rest, slots[pid])
+            cradles[pid] = cradle(geo[pid], slots[pid])
     moved = pose[:3, :3] @ shift + pose[:3, 3]
     spec = tray.pose.model_copy(update={"position": tuple(round(float(v), 6) for v in moved)})
     return tray.model_copy(
@@ -550,6 +550,13 @@ def _tray(
             "cradles": cradles,
         }
     )
+
+
+def _shifted(cradle: CradleConfig, shift: Mat) -> CradleConfig:
+    """A kept V-slot where its kept slot goes when the tray's centre moves by ``shift``."""
+    pose = cradle.pose
+    moved = tuple(round(float(v), 6) for v in np.subtract(pose.position, shift))
+    return cradle.model_copy(update={"pose": pose.model_copy(update={"position": moved})})
 
 
 def _slot(shape: Shape, rest: Rest, centre: Mat, quarter: int) -> PoseSpec:

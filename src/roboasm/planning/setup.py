@@ -1,15 +1,17 @@
 """Choose the base part and the assembly's orientation in the fixture together, by what the cell can do.
 
 The candidates are the parts that others rest on or go into (a host in the derived sequence, or a
-part touching two or more others), largest first (a volume is exact, a mass rests on a guessed
-material), each first as drawn (its own +z up), then turned onto its other faces, the largest
-footprint first. Every base as drawn is tried before any is turned: a designer draws an assembly
-the way up it is built more often than not.
+part touching two or more others), each as drawn (its own +z up) and turned onto its other faces.
+They are tried in this order: fewest parts under the base part first (a part touching it from below
+would go in from below or hold the fixture up), then as drawn before turned (a designer draws an
+assembly the way up it is built more often than not), then larger bases first (a volume is exact, a
+mass rests on a guessed material), then larger footprints (steadier in a vise).
 
 Each candidate is judged by ``attempt``: the caller extracts the assembly as it would stand, derives
 its sequence, generates the cell and returns the problems (a part that goes in from below, a part no
 rack gripper can hold at its mate given the parts before it, a target no robot reaches). The first
-candidate without a problem is chosen; if none is free of them, the one with the fewest. At most
+candidate without a problem is chosen; if none is free of them, the one that got furthest (a sequence
+from above, then every part held, then every target reached) with the fewest. At most
 :data:`MOST_CANDIDATES` are tried.
 """
 
@@ -25,7 +27,19 @@ from roboasm.design.extract import upright
 from roboasm.design.model import Assembly
 from roboasm.planning.grasps import Shape
 
-__all__ = ["MOST_CANDIDATES", "UPS", "Attempt", "Candidate", "Setup", "choose_setup"]
+__all__ = [
+    "FEASIBLE",
+    "MOST_CANDIDATES",
+    "NO_SEQUENCE",
+    "UNHELD",
+    "UNREACHED",
+    "UPS",
+    "Attempt",
+    "Candidate",
+    "Setup",
+    "candidates",
+    "choose_setup",
+]
 
 UPS = ("+z", "+x", "-x", "+y", "-y", "-z")
 """The axes of the base part's own frame that may point up in the fixture, as drawn first."""
@@ -38,8 +52,14 @@ _UNDER = 1e-3
 """A touching part whose top is at most this far (m) above the base part's bottom lies under it (a
 millimetre: contacts are within 0.1 mm, boxes of round parts overhang by less)."""
 
-Attempt = Callable[[str, str], tuple[str, ...]]
-"""``attempt(base part id, up)``: the problems of building the assembly on that base, that way up."""
+Attempt = Callable[[str, str], tuple[int, tuple[str, ...]]]
+"""``attempt(base part id, up)``: how far building the assembly on that base, that way up, got
+before problems stood in its way (:data:`FEASIBLE` ... :data:`NO_SEQUENCE`), and those problems."""
+
+FEASIBLE, UNREACHED, UNHELD, NO_SEQUENCE = 0, 1, 2, 3
+"""Stages of a candidate's judgement, each checked only once the one above is clear: a sequence
+that goes in from above or the side (none: parts from below, or none found), every part held at its
+mate, every target reached. A candidate that got further is better, whatever the count."""
 
 
 @dataclass(frozen=True)
@@ -49,6 +69,7 @@ class Candidate:
     base: str
     label: str
     up: str
+    stage: int
     problems: tuple[str, ...]
 
     def line(self) -> str:
@@ -85,11 +106,11 @@ def choose_setup(assembly: Assembly, geo: dict[str, Shape], attempt: Attempt) ->
     tried: list[Candidate] = []
     for base, up in order[:MOST_CANDIDATES]:
         part = assembly.part(base)
-        found = Candidate(base, f"{base} ({part.name})", up, attempt(base, up))
+        found = Candidate(base, f"{base} ({part.name})", up, *attempt(base, up))
         tried.append(found)
         if not found.problems:
             break
-    best = min(tried, key=lambda c: len(c.problems))
+    best = min(tried, key=lambda c: (c.stage, len(c.problems)))
     return Setup(best, tuple(tried), max(0, len(order) - len(tried)) if best.problems else 0)
 
 

@@ -47,16 +47,19 @@ class Layout:
 
     def frame(self, name: str) -> Pose:
         """A named frame (``slot:<part>``, ``mate:<part>``, ``approach:<part>``, ``rack:<tool>``,
-        ``vise``) in the world."""
+        ``vise``, ``assembly``: the frame of the assembly information with the base part at its
+        vise pose) in the world."""
         kind, _, ref = name.partition(":")
         tables = {"slot": self.part_start, "mate": self.part_mate, "rack": self.tool_slots}
         if name == "vise":
             return self.vise_top
+        if name == "assembly":
+            return _world(Pose.from_matrix(self.assembly_to_world()))
         if kind == "approach" and ref in self.part_mate:
             return self.approach(ref)
         if kind in tables and ref in tables[kind]:
             return tables[kind][ref]
-        valid = ["vise"] + [f"{k}:{r}" for k, t in tables.items() for r in t]
+        valid = ["vise", "assembly"] + [f"{k}:{r}" for k, t in tables.items() for r in t]
         valid += [f"approach:{r}" for r in self.part_mate]
         raise ConfigError(f"unknown frame {name!r}", "workcell", valid_names(valid))
 

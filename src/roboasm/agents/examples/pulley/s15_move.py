@@ -2,8 +2,8 @@
 
 Subtask: {"id": "s15", "behavior": "Move", "description": "Carry the pulley to its approach pose above the shaft", "robot": "robot_right", "part": "part_03", "target": "approach:part_03"}
 
-The part's insertion direction comes from ``workcell.parts()`` in the assembly frame, which is the
-base part's frame; the base part's mate frame turns it into the world. The TCP is brought to a point
+The part's insertion direction comes from ``workcell.parts()`` in the assembly frame; the
+``assembly`` frame turns it into the world. The TCP is brought to a point
 farther back along that direction by a joint move, then slides straight onto the approach pose, so
 the pulley arrives on the shaft's axis.
 """  # noqa: E501
@@ -33,10 +33,9 @@ def main(workcell: Workcell) -> None:
         raise RuntimeError(f"{ROBOT} must hold {PART} before carrying it")
     parts = workcell.parts()
     info = next(p for p in parts if p.id == PART)
-    base = next(p.id for p in parts if p.host is None)
     if info.insert_axis is None:
         raise RuntimeError(f"{PART} has no insertion direction")
-    direction = workcell.frame(f"mate:{base}").rotate(info.insert_axis)
+    direction = workcell.frame("assembly").rotate(info.insert_axis)
     tcp = workcell.frame(f"approach:{PART}").compose(workcell.grasp_pose(PART, gripper.name))
     robot.move_to(backed_off(tcp, direction, LEAD))
     robot.move_linear(tcp)

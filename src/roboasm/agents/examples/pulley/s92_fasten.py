@@ -27,7 +27,7 @@ def main(workcell: Workcell) -> None:
     if gripper is None or gripper.holding != PART:
         raise RuntimeError(f"{ROBOT} must hold {PART} to fasten it")
     tool = next(t for t in workcell.tools() if t.name == gripper.name)
-    if "ratchet" not in tool.description.lower():
+    if not tool.ratcheting:
         raise RuntimeError(f"{tool.name} cannot run a nut down a thread; a ratcheting tool is needed")
     seated = workcell.frame(f"mate:{PART}").compose(workcell.grasp_pose(PART, gripper.name))
     remaining = math.dist(robot.tcp_pose().position, seated.position)
