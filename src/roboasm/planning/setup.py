@@ -92,7 +92,7 @@ class Setup:
 
     def lines(self) -> list[str]:
         """The report: the choice, then the runners-up with their reasons."""
-        verdict = "" if not self.chosen.problems else " (no candidate is free of problems: the fewest)"
+        verdict = "" if not self.chosen.problems else " (no candidate is free of problems: the furthest)"
         out = [f"base part and orientation: {self.chosen.line()}{verdict}"]
         out += [f"  tried: {c.line()}" for c in self.tried if c is not self.chosen]
         if self.untried:
