@@ -138,3 +138,17 @@ def test_the_casters_nut_is_run_down_by_a_ratcheting_tool(tmp_path: Path) -> Non
     assert outcome.ok, outcome.record.stop_reason
     fastened = [s for s in outcome.record.plan if s.behavior == "Fasten"]
     assert {s.part for s in fastened} >= set(nuts)
+
+
+@pytest.mark.slow
+def test_a_bar_slid_in_along_the_plate_clears_the_vise_on_a_riser(tmp_path: Path) -> None:
+    """The linkage's crank goes in sideways, low along its 10 mm plate: at its mate it is over the
+    plate, but from its approach it sweeps over the vise top beside it, lower than the open jaws.
+    The vise must be clear along the whole insertion: the plate stands on a riser."""
+    design = CORPUS["linkage"](tmp_path / "linkage.step", 1)
+    report = init_design(design.path, tmp_path / "linkage")
+    assert report.ready, report.lines()
+    assembly = json.loads((tmp_path / "linkage" / "assembly.json").read_text())
+    assert any(s.get("host") and abs(s["direction"][2]) < 0.7 for s in assembly["sequence"])  # sideways
+    assert "riser" in (tmp_path / "linkage" / "workcell.toml").read_text()
+    _run(tmp_path / "linkage", tmp_path / "run")

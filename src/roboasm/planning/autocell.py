@@ -148,7 +148,8 @@ def _vise(assembly: Assembly, geo: dict[str, Shape], vise: ViseConfig, warnings:
     offset = np.array([centre[0], centre[1], base.lo[2]])  # the vise top's centre, assembly frame
     others = [s for pid, s in geo.items() if pid != base.part.id]
     pocket = _pocket(base, others, offset, warnings)
-    riser = _riser(base, _sideways(assembly, others), offset, vise.size) if pocket is None else None
+    swept = _swept(assembly, geo, _sideways(assembly, others))
+    riser = _riser(base, swept, offset, vise.size) if pocket is None else None
     if riser is not None:
         offset[2] -= riser[2]
     pose = pose_spec(base.rotation, base.origin - offset)
@@ -212,26 +213,38 @@ def _sideways(assembly: Assembly, shapes: list[Shape]) -> list[Shape]:
     return [s for s in shapes if (d := steps.get(s.part.id)) is not None and abs(d[2]) < 0.7]
 
 
+def _swept(assembly: Assembly, geo: dict[str, Shape], shapes: list[Shape]) -> list[tuple[Mat, Mat]]:
+    """The boxes the parts sweep through from their approach to their mate (assembly frame): a part
+    that goes in sideways crosses the vise top beside the base part even where its mate is over it."""
+    steps = {s.part: s for s in assembly.sequence}
+    out = []
+    for s in shapes:
+        step = steps[s.part.id]
+        direction = np.asarray(step.direction, dtype=float)
+        host = geo[step.host] if step.host is not None else None
+        back = standoff((s.lo, s.hi), None if host is None else (host.lo, host.hi), direction) * direction
+        out.append((np.minimum(s.lo, s.lo - back), np.maximum(s.hi, s.hi - back)))
+    return out
+
+
 def _riser(
-    base: Shape, others: list[Shape], offset: Mat, vise: tuple[float, float, float]
+    base: Shape, boxes: list[tuple[Mat, Mat]], offset: Mat, vise: tuple[float, float, float]
 ) -> tuple[float, float, float] | None:
-    """A block under the base part if parts going in sideways over the vise top, beside the base part,
-    come lower than the jaws' top plus a margin (wheels on a shaft just above the base's foot); high
-    enough that they then go in at least ``_SIDEWAYS_HEIGHT`` above the table; its footprint the
-    base's, less 2 mm a side."""
+    """A block under the base part if parts going in sideways over the vise top (``boxes``: what
+    they sweep), beside the base part, come lower than the jaws' top plus a margin (wheels on a shaft
+    just above the base's foot; a bar slid in along a plate); high enough that they then go in at
+    least ``_SIDEWAYS_HEIGHT`` above the table; its footprint the base's, less 2 mm a side."""
     lo, hi = base.lo[:2] - 1e-3, base.hi[:2] + 1e-3
     top_lo, top_hi = offset[:2] - np.array(vise[:2]) / 2, offset[:2] + np.array(vise[:2]) / 2
     beside = [
-        s
-        for s in others
-        if (np.any(s.lo[:2] < lo) or np.any(s.hi[:2] > hi))
-        and np.all(s.lo[:2] < top_hi)
-        and np.all(s.hi[:2] > top_lo)
+        (a, b)
+        for a, b in boxes
+        if (np.any(a[:2] < lo) or np.any(b[:2] > hi)) and np.all(a[:2] < top_hi) and np.all(b[:2] > top_lo)
     ]
     if not beside:
         return None
-    low = min(float(s.lo[2]) for s in beside)
-    centre = min(float(s.lo[2] + s.hi[2]) / 2 for s in beside)
+    low = min(float(a[2]) for a, _ in beside)
+    centre = min(float(a[2] + b[2]) / 2 for a, b in beside)
     clear = offset[2] + _JAW[2] + _RISER_CLEAR - low
     if clear <= 0:
         return None
