@@ -58,7 +58,7 @@ def choose_tool(facts: CellFacts, part: PartFact) -> ToolFact:
     (the grasp planner found where their fingers fit), else of those that hold its class; within
     its mass and width, ratcheting first if threaded."""
     framed = [t for t in facts.tools if t.name in part.grasp_tools]
-    able = [t for t in framed or facts.tools if part.part_class in t.holds or framed]
+    able = framed or [t for t in facts.tools if part.part_class in t.holds]
     able = [t for t in able if part.mass <= t.max_mass]
     fits = [t for t in able if t.min_width <= min(part.size) and min(part.size) <= t.max_width] or able
     if not fits:

@@ -31,7 +31,7 @@ from roboasm.constants import SLENDER
 from roboasm.design.model import THREADED_CLASSES, Assembly
 from roboasm.errors import ConfigError
 from roboasm.planning.grasps import Grasp, Mate, Rest, Shape, plan_grasp, pose_spec, shapes, standoff
-from roboasm.planning.holding import candidate_grippers
+from roboasm.planning.holding import candidate_grippers, from_below
 from roboasm.planning.kitting import kit_layout, rests
 from roboasm.types import Pose
 from roboasm.workcell.config import GraspConfig, PoseSpec, ViseConfig, WorkcellConfig
@@ -97,7 +97,7 @@ def auto_workcell(
             update={"slots": {names.get(k, k): v for k, v in tray.slots.items()}}
         )
     config = WorkcellConfig.model_validate(cell.model_copy(update=update).model_dump())
-    upward = [pid for pid, mate in mates.items() if mate.host is not None and mate.direction[2] > 0.5]
+    upward = [pid for pid, mate in mates.items() if mate.host is not None and from_below(mate.direction)]
     return AutoCell(config, warnings, unholdable, upward)
 
 
@@ -114,7 +114,7 @@ def _assign(
     chosen: dict[str, tuple[Rest, list[Grasp]]] = {}
     unholdable: dict[str, str] = {}
     for pid, mate in mates.items():
-        if mate.host is not None and mate.direction[2] > 0.5:
+        if mate.host is not None and from_below(mate.direction):
             warnings.append(
                 f"{_label(geo[pid])} goes in upward, from below {mate.host}: the robots reach the assembly "
                 "from above and from the sides only (choose another base part in design.toml, or, where "

@@ -10,6 +10,7 @@ insertion.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -23,14 +24,19 @@ from roboasm.planning.kitting import rests
 from roboasm.workcell.config import GripperConfig, WorkcellConfig
 from roboasm.workcell.layout import standoff
 
-__all__ = ["candidate_grippers", "holdable_in"]
+__all__ = ["FROM_BELOW", "candidate_grippers", "from_below", "holdable_in"]
 
 Mat = NDArray[np.float64]
 _TOUCH = 1e-4
 """Boxes this close (m) touch: the extractor's 0.1 mm contact tolerance."""
-_FROM_BELOW = 0.5
-"""An insertion this much upward (z of its unit direction) goes in from below: not held for it (the
-generated cell's rule for a part that goes in upward)."""
+FROM_BELOW = 0.5
+"""An insertion this much upward (z of its unit direction) goes in from below: the robots reach the
+assembly from above and from the sides only."""
+
+
+def from_below(direction: Sequence[float] | Mat) -> bool:
+    """Whether an insertion along the unit ``direction`` (z up) goes in from below."""
+    return float(direction[2]) > FROM_BELOW
 
 
 def candidate_grippers(cell: WorkcellConfig, shape: Shape, threaded: bool) -> tuple[list[GripperConfig], str]:
@@ -68,7 +74,7 @@ def holdable_in(assembly: Assembly, folder: Path | None, cell: WorkcellConfig) -
     memo: dict[tuple[int, tuple[float, ...], frozenset[int]], bool] = {}
 
     def holdable(part: int, direction: Mat, present: frozenset[int]) -> bool:
-        if float(direction[2]) > _FROM_BELOW:  # the robots reach from above and from the sides
+        if from_below(direction):
             return False
         key = (part, tuple(np.round(direction, 6)), present)
         if key not in memo:

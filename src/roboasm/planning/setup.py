@@ -44,9 +44,8 @@ __all__ = [
 UPS = ("+z", "+x", "-x", "+y", "-y", "-z")
 """The axes of the base part's own frame that may point up in the fixture, as drawn first."""
 MOST_CANDIDATES = 12
-"""Each candidate costs an extraction and a generated cell (seconds for tens of parts): twelve
-cover the three largest hosts on every face, or every host of a small assembly as drawn and on its
-two largest faces."""
+"""Each candidate costs an extraction and a generated cell (seconds for tens of parts): twelve bound
+init at a few minutes where no set-up works, and are twice the six faces of one base."""
 
 _UNDER = 1e-3
 """A touching part whose top is at most this far (m) above the base part's bottom lies under it (a
