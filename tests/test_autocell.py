@@ -73,12 +73,15 @@ def test_grasps_clear_what_is_assembled_by_its_collision_pieces(bracket: Path) -
     cell = auto_workcell(assembly, folder=bracket)
     order = [s.part for s in sorted(assembly.sequence, key=lambda s: s.index)]
     washer, screw = (next(p for p in order if assembly.part(p).part_class == c) for c in ("washer", "screw"))
-    grasps = {g.part: g for g in cell.config.grasps}
-    assert grasps[washer].gripper == "small_gripper" and grasps[screw].gripper == "screwdriver"
+    grasps = {(g.part, g.gripper): g for g in cell.config.grasps}
+    assert {t for p, t in grasps if p == washer} == {"small_gripper"}
+    assert {t for p, t in grasps if p == screw} == {"screwdriver", "bit_driver"}  # the head, or its socket
     # the fingertips stay above what the part lies on: the bracket under the washer, the washer
     # under the screw's head (the screw's frame is turned over: its z points down the shank)
-    assert 0.0 < grasps[washer].pose.position[2] < 0.001
-    assert -0.001 < grasps[screw].pose.position[2] < 0.0
+    assert 0.0 < grasps[(washer, "small_gripper")].pose.position[2] < 0.001
+    assert -0.001 < grasps[(screw, "screwdriver")].pose.position[2] < 0.0
+    # the bit's tip sits on the screw's head: the end of its shank's frame, z down the shank
+    assert grasps[(screw, "bit_driver")].pose.position[2] < grasps[(screw, "screwdriver")].pose.position[2]
     # every part is held, the second washer and screw too (roboasm init then runs it: test_init)
     assert cell.unholdable == {}
     assert {g.part for g in cell.config.grasps} == {p.id for p in assembly.parts}
@@ -94,11 +97,20 @@ def test_the_default_cell_has_the_generic_rack() -> None:
         "ratcheting_gripper",
         "screwdriver",
         "plate_gripper",
+        "bore_gripper",
+        "bit_driver",
     }
-    assert {"bolt", "nut", "screw", "washer", "pin", "plate", "baseplate", "part"} <= set().union(
+    assert {"bolt", "nut", "screw", "washer", "pin", "plate", "baseplate", "bearing", "part"} <= set().union(
         *holds.values()
     )
-    assert {g.name for g in cell.grippers if g.ratcheting} == {"ratcheting_gripper", "screwdriver"}
+    assert {g.name for g in cell.grippers if g.ratcheting} == {
+        "ratcheting_gripper",
+        "screwdriver",
+        "bit_driver",
+    }
+    grips = {g.name: g.grips for g in cell.grippers}
+    assert grips.pop("bore_gripper") == "inside" and grips.pop("bit_driver") == "bit"
+    assert set(grips.values()) == {"outside"}
     assert set(cell.rack.slots) == set(holds) and cell.tray is not None and not cell.tray.slots
     assert cell.grasps == [] and [r.name for r in cell.robots] == ["robot_left", "robot_right"]
 

@@ -43,6 +43,16 @@ from roboasm.design.guess import guess_entry, words
         ("HEX-NUT-M6-GR8", "hex nut", "nut", "steel"),
         ("Shaft-DP-Coated", "shaft", "shaft", "steel"),
         ("Bracket-Ti-GR5", "bracket", "bracket", "aluminium"),
+        # a standard number settles what an abbreviation leaves open, and sharpens a general word
+        ("SHSS-M5x5-ISO4026", "set screw", "screw", "steel"),
+        ("SHSS-M8x25-ISO7379", "shoulder screw", "screw", "steel"),
+        ("PIN-4x79-ISO2341-B-SS304", "clevis pin", "pin", "ss304"),
+        ("Nut_DIN-934_M6", "hex nut", "nut", "steel"),
+        ("STUD-M6x30-DIN938", "stud", "screw", "steel"),
+        # ... but never overrules the words where they name another kind of part
+        ("Washer-Plate-ISO4762", "plate", "plate", "aluminium"),
+        # an unknown or partial standard number says nothing
+        ("QX-ISO40261", "qx iso", "part", "steel"),
     ],
 )
 def test_the_head_noun_decides(name: str, description: str, klass: str, material: str) -> None:

@@ -152,3 +152,62 @@ def test_a_bar_slid_in_along_the_plate_clears_the_vise_on_a_riser(tmp_path: Path
     assert any(s.get("host") and abs(s["direction"][2]) < 0.7 for s in assembly["sequence"])  # sideways
     assert "riser" in (tmp_path / "linkage" / "workcell.toml").read_text()
     _run(tmp_path / "linkage", tmp_path / "run")
+
+
+def _grippers_of(folder: Path, part: str) -> set[str]:
+    from roboasm.workcell.config import load_workcell_config
+
+    return {g.gripper for g in load_workcell_config(folder / "workcell.toml").grasps if g.part == part}
+
+
+@pytest.mark.slow
+def test_a_bearing_pressed_flush_into_its_housing_is_held_by_its_bore(tmp_path: Path) -> None:
+    """At its mate a 608 bearing sits flush in the housing's pocket: no fingers get round its outer
+    ring, so only the bore gripper, standing closed in its 8 mm bore and opened against it, holds it;
+    the run picks it so and presses it home. The same gripper refuses a grasp where its fingers are
+    not in a bore, and the bit driver has no fingers to open."""
+    from roboasm.api.errors import GraspError, ToolError
+    from roboasm.workcell.layout import load_layout
+    from roboasm.workcell.sim import Simulation
+
+    report, ids = _init("bearing_block", tmp_path)
+    assert report.ready, report.lines()
+    folder = tmp_path / "bearing_block"
+    bearing = ids["BRG-608ZZ"]
+    assert _grippers_of(folder, bearing) == {"bore_gripper"}
+    outcome = start_run(folder, "Assemble it", "builtin", tmp_path / "run", RunOptions(pictures=False))
+    assert outcome.ok, outcome.record.stop_reason
+    picks = [s for s in outcome.record.plan if s.behavior == "Pick" and s.part == bearing]
+    assert [s.tool for s in picks] == ["bore_gripper"]
+    cell = Simulation(load_layout(folder)).workcell
+    right = cell.robot("robot_right")
+    right.pick_tool("bore_gripper")
+    assert right.gripper is not None
+    with pytest.raises(GraspError, match="do not stand in a bore"):
+        right.gripper.grasp(bearing)  # the TCP is up at the rack, nowhere near the bearing's bore
+    left = cell.robot("robot_left")
+    left.return_tool()
+    left.pick_tool("bit_driver")
+    assert left.gripper is not None
+    with pytest.raises(ToolError, match="no fingers"):
+        left.gripper.open()
+
+
+@pytest.mark.slow
+def test_set_screws_sunk_in_collars_are_driven_on_a_bit(tmp_path: Path) -> None:
+    """A set screw (SHSS ... ISO 4026: the standard says which SHSS) goes radially into its collar
+    and ends below the collar's surface: only a bit in its socket holds it there. The block stays
+    the base: the vise's jaws are lowered out of the driver's way by a riser, not the screw clamped."""
+    report, ids = _init("collar_set", tmp_path)
+    assert report.ready, report.lines()
+    folder = tmp_path / "collar_set"
+    block = ids[next(n for n in ids if n.startswith("BLK-"))]
+    assert json.loads((folder / "assembly.json").read_text())["base_part"] == block
+    screws = [i for n, i in ids.items() if n.startswith("SHSS-")]
+    assert screws and "set screw" in (folder / "descriptions.yaml").read_text()
+    for screw in screws:
+        assert _grippers_of(folder, screw) == {"bit_driver"}
+    outcome = start_run(folder, "Assemble it", "builtin", tmp_path / "run", RunOptions(pictures=False))
+    assert outcome.ok, outcome.record.stop_reason
+    fastened = {s.part: s.robot for s in outcome.record.plan if s.behavior == "Fasten"}
+    assert set(screws) <= set(fastened)

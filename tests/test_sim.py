@@ -173,3 +173,25 @@ def test_gripper_move_cartesian_raises_unreachable_position_as_in_the_paper(sim:
     assert gripper is not None
     with pytest.raises(MotionException, match="unreachable position"):
         gripper.move_cartesian(Pose(position=(-0.55, 0.0, 2.0)))
+
+
+def test_applying_states_back_and_forth_leaves_mujoco_as_a_fresh_cell_would(sim: Simulation) -> None:
+    """``Cell.apply`` skips parts it wrote from the very same attachment: after moving a part and
+    going back, every body stands exactly where a cell built fresh from each state puts it."""
+    from roboasm.workcell.cell import Cell
+    from roboasm.workcell.state import Attachment
+
+    cell = sim.cell
+    start = cell.state
+    part = next(iter(start.parts))
+    moved = start.model_copy(
+        update={
+            "parts": dict(start.parts)
+            | {part: Attachment(parent="world", pose=Pose(position=(0.3, 0.2, 0.4)))}
+        }
+    )
+    for state in (moved, start, moved):
+        cell.apply(state)
+        fresh = Cell(sim.layout, state)
+        assert np.array_equal(cell.data.xpos, fresh.data.xpos)
+        assert np.array_equal(cell.data.xquat, fresh.data.xquat)

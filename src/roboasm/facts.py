@@ -65,6 +65,11 @@ class ToolFact(_Frozen):
     max_mass: float
     stroke: float
     ratcheting: bool = Field(description="Can run nuts and screws down a thread (``fasten()``).")
+    grips: str = Field(
+        default="outside",
+        description="'outside': closes on the part; 'inside': goes closed into a bore and opens against it; "
+        "'bit': a driver bit that engages a screw's socket.",
+    )
     rack_position: Vec3 | None = Field(default=None, description="Its rack slot in the world (m).")
     rack_side: str | None = Field(
         default=None, description="The robot on whose side of the rack it hangs (nearest base); None: both."

@@ -55,12 +55,14 @@ class Gripper(Protocol):
     def open(self, width: float | None = None) -> None:
         """Open the fingers to ``width`` (m; default: fully, the tool's stroke).
 
-        Only an empty tool opens this way; use :meth:`release` to let go of a part.
+        Only an empty tool opens this way; use :meth:`release` to let go of a part. A bit
+        (``grips`` "bit") has no fingers: ToolError.
         """
         ...
 
     def close(self) -> None:
-        """Close the fingers on nothing (to pass through a narrow gap)."""
+        """Close the fingers on nothing (to pass through a narrow gap, or, for a tool whose
+        ``grips`` is "inside", to go into the bore of the part it is to grasp)."""
         ...
 
     def grasp(self, part: str) -> None:
@@ -74,11 +76,19 @@ class Gripper(Protocol):
         the tool's grip range. The part is held at the relative pose it actually had (an off-centre
         grasp stays off-centre). Raises GraspError if this tool cannot hold the part, or it is not
         between the fingers, and ToolError if the fingers already hold something.
+
+        A tool whose ``grips`` is "inside" (``Workcell.tools()``) holds a part by a bore instead:
+        its fingers, closed (:meth:`close`), stand in a round hole of the part, parallel to the TCP
+        z axis, the tips past the part's near face; grasp opens them against the bore, whose
+        diameter must be within the tool's grip range. A tool whose ``grips`` is "bit" engages a
+        screw instead: the bit's tip (the TCP) on the screw's end, within 0.5 mm off it or 3 mm into
+        its socket, on the axis the screw goes in along (within the lead-in: 1 mm, 2 degrees).
+        Raises GraspError otherwise.
         """
         ...
 
     def release(self) -> None:
-        """Open and let go of the held part.
+        """Open and let go of the held part (an inside grip closes to let go).
 
         A part seated at its mate pose stays there (it is mated to its host); any other part rests
         on what is within 3 mm below it (the tray, the vise, the table, another part) and otherwise

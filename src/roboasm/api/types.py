@@ -48,6 +48,12 @@ class ToolInfo(_Frozen):
     ratcheting: bool = Field(
         description="True if it ratchets: it runs nuts and screws down a thread (fasten())."
     )
+    grips: str = Field(
+        default="outside",
+        description="'outside': grasp() closes the fingers on the part; 'inside': the fingers go closed "
+        "into a bore of the part (close() them first) and grasp() opens them against it; 'bit': a driver "
+        "bit, no fingers (open() and close() raise ToolError), grasp() engages the screw it stands on.",
+    )
 
 
 class Detection(_Frozen):

@@ -4,7 +4,9 @@
 for the user to confirm. Names are split into words (``Hex-Head-Screw-ISO4017-M6x16`` -> hex,
 head, screw, ...). Of the rules whose words all appear, the one whose words come last in the name
 wins (the head noun of ``Shaft-Support-Block`` is the block), then the more specific one; a
-material named in the name (steel, aluminium, brass...) is the material, else the class's usual.
+standard number (``ISO4026``) says it more exactly where it agrees with them or they say nothing,
+and abbreviations are read only where neither names a kind of part; a material named in the name
+(steel, aluminium, brass...) is the material, else the class's usual.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import re
 from roboasm.design.folder import DescriptionEntry
 from roboasm.design.materials import DENSITIES
 
-__all__ = ["ABBREVIATIONS", "RULES", "guess_entry", "material_for", "words"]
+__all__ = ["ABBREVIATIONS", "RULES", "STANDARDS", "guess_entry", "material_for", "words"]
 
 ABBREVIATIONS: dict[str, tuple[str, ...]] = {
     "shcs": ("socket", "head", "cap", "screw"),
@@ -83,6 +85,7 @@ RULES: tuple[tuple[tuple[str, ...], str, str], ...] = (
     (("spacer",), "washer", "spacer"),
     (("collar",), "washer", "shaft collar"),
     (("push", "on", "cap"), "cap", "push-on cap"),
+    (("stud",), "screw", "stud"),
     (("standoff",), "standoff", "standoff"),
     (("chassis",), "block", "chassis"),
     (("housing",), "block", "housing"),
@@ -90,6 +93,34 @@ RULES: tuple[tuple[tuple[str, ...], str, str], ...] = (
     (("link",), "bracket", "link"),
 )
 """(words that must all appear, class, description), most specific first."""
+
+STANDARDS: dict[str, tuple[str, str]] = {
+    **dict.fromkeys(("iso4762", "din912"), ("screw", "socket head cap screw")),
+    **dict.fromkeys(("iso7380",), ("screw", "button head cap screw")),
+    **dict.fromkeys(("iso10642", "din7991"), ("screw", "flat head cap screw")),
+    **dict.fromkeys(
+        ("iso4026", "iso4027", "iso4028", "iso4029", "din913", "din914", "din915", "din916"),
+        ("screw", "set screw"),
+    ),
+    **dict.fromkeys(("iso7379",), ("screw", "shoulder screw")),
+    **dict.fromkeys(("iso4017", "din933"), ("screw", "hex head screw")),
+    **dict.fromkeys(("iso4014", "din931"), ("bolt", "hex head bolt")),
+    **dict.fromkeys(("iso4032", "iso4035", "din934", "din439"), ("nut", "hex nut")),
+    **dict.fromkeys(("iso7040", "din985"), ("nut", "lock nut")),
+    **dict.fromkeys(("iso7089", "iso7090", "din125"), ("washer", "washer")),
+    **dict.fromkeys(("iso2338", "iso8734", "din6325", "din7"), ("pin", "dowel pin")),
+    **dict.fromkeys(("iso2341", "din1444"), ("pin", "clevis pin")),
+    **dict.fromkeys(("iso8752", "din1481"), ("pin", "spring pin")),
+    **dict.fromkeys(("din705",), ("washer", "shaft collar")),
+    **dict.fromkeys(("din938", "din939", "din835", "din940"), ("screw", "stud")),
+    **dict.fromkeys(("din625", "iso15"), ("bearing", "ball bearing")),
+}
+"""Standard numbers in part names (ISO and DIN fastener and bearing standards), joined as
+``iso4026``: each names one kind of part exactly, so it settles what an abbreviation leaves open
+(SHSS is a socket head shoulder screw in one catalogue, a socket head set screw in another)."""
+
+_STANDARD = re.compile(r"(?<![a-z])(iso|din)[\s_-]*(\d{1,5})(?!\d)", re.IGNORECASE)
+"""A standard number in a name: ``ISO4026``, ``ISO-4026``, ``DIN_912``."""
 
 _USUAL = {"plate": "aluminium", "baseplate": "aluminium", "bracket": "aluminium", "block": "aluminium"}
 
@@ -107,7 +138,11 @@ def _expanded(found: list[str]) -> list[str]:
 
 def guess_entry(name: str) -> DescriptionEntry:
     """The guessed description, class and material of a part called ``name`` (always ``guess``)."""
-    found = _best_rule(words(name)) or _best_rule(_expanded(words(name)))
+    found = _best_rule(words(name))
+    standard = _standard(name)
+    if standard is not None and (found is None or found[0] == standard[0]):
+        found = standard  # the standard says exactly what the words say in general
+    found = found or _best_rule(_expanded(words(name)))
     part_class, description = found or ("part", _fallback(name))
     return DescriptionEntry(
         description=description, part_class=part_class, material=material_for(name, part_class), guess=True
@@ -125,6 +160,14 @@ def _best_rule(found: list[str]) -> tuple[str, str] | None:
             if rank > best:
                 best, out = rank, (klass, text)
     return out
+
+
+def _standard(name: str) -> tuple[str, str] | None:
+    """(class, description) of the first standard number in ``name`` that :data:`STANDARDS` knows."""
+    for match in _STANDARD.finditer(name):
+        if (known := STANDARDS.get(f"{match.group(1).lower()}{match.group(2)}")) is not None:
+            return known
+    return None
 
 
 def _fallback(name: str) -> str:

@@ -164,6 +164,7 @@ def _tool(g: GripperConfig, layout: Layout) -> ToolFact:
         max_mass=g.holds.max_mass,
         stroke=g.stroke,
         ratcheting=g.ratcheting,
+        grips=g.grips,
         finger_length=g.finger_length,
         finger_size=g.finger_size,
         wrist_to_tcp=_wrist_to_tcp(g, layout.config),

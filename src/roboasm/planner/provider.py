@@ -54,6 +54,8 @@ def _subtask(messages: list[Message]) -> tuple[dict[str, Any], list[Failure]] | 
         if message.role != "user":
             continue
         for match in _JSON.finditer(message.content):
+            if '"behavior"' not in match.group(1):  # e.g. the facts block: not worth parsing
+                continue
             data = json_or_none(match.group(1))
             if isinstance(data, dict) and "behavior" in data:
                 note = message.content[match.end() :]  # e.g. why an earlier verified script is redone

@@ -61,6 +61,7 @@ def _options(facts: CellFacts, subtask: dict[str, Any], failures: list[Failure])
         "look": LOOK if any(f.kind == DETECTION for f in failures) else 0,
         "camera": _camera(facts, robot),
         "assorted": facts.mode == "assorted",
+        "grips": next((t.grips for t in facts.tools if t.name == subtask.get("tool")), "outside"),
     }
 
 

@@ -48,6 +48,8 @@ _MAX_JAW_OPENING = 0.25
 _BOXY = 0.5
 _FOOTPRINT_SLACK = 1e-3
 """A part is within the base part's footprint if its box is, give or take a millimetre (m)."""
+_PALM = 0.005
+"""How far (m) a tool's body reaches past the root of its fingers toward the tips (the scene's)."""
 _RISER_CLEAR = 0.01
 """Parts beside the base part clear the jaws' top by this much, on a riser if need be (m)."""
 _SIDEWAYS_HEIGHT = 0.15
@@ -84,7 +86,7 @@ def auto_workcell(
     cell = base or load_default_cell()
     geo = shapes(assembly, folder)
     warnings: list[str] = []
-    vise = _vise(assembly, geo, cell.vise, warnings)
+    vise = _vise(assembly, geo, cell, warnings)
     slots = _kept_slots(assembly, cell)
     mates = _mates(assembly, geo, vise)
     kept = _kept_grasps(assembly, cell)
@@ -141,14 +143,16 @@ def _sequence(assembly: Assembly) -> list[str]:
 
 
 # --- the vise -----------------------------------------------------------------------------------
-def _vise(assembly: Assembly, geo: dict[str, Shape], vise: ViseConfig, warnings: list[str]) -> ViseConfig:
+def _vise(assembly: Assembly, geo: dict[str, Shape], cell: WorkcellConfig, warnings: list[str]) -> ViseConfig:
     """The base part's pose on the vise, the clamp, the jaw opening and any pocket."""
+    vise = cell.vise
     base = geo[assembly.base_part]
     centre = (base.lo + base.hi) / 2
     offset = np.array([centre[0], centre[1], base.lo[2]])  # the vise top's centre, assembly frame
     others = [s for pid, s in geo.items() if pid != base.part.id]
     pocket = _pocket(base, others, offset, warnings)
-    swept = _swept(assembly, geo, _sideways(assembly, others))
+    sideways = _sideways(assembly, others)
+    swept = _swept(assembly, geo, sideways) + [_tool_behind(assembly, cell, s) for s in sideways]
     riser = _riser(base, swept, offset, vise.size) if pocket is None else None
     if riser is not None:
         offset[2] -= riser[2]
@@ -225,6 +229,23 @@ def _swept(assembly: Assembly, geo: dict[str, Shape], shapes: list[Shape]) -> li
         back = standoff((s.lo, s.hi), None if host is None else (host.lo, host.hi), direction) * direction
         out.append((np.minimum(s.lo, s.lo - back), np.maximum(s.hi, s.hi - back)))
     return out
+
+
+def _tool_behind(assembly: Assembly, cell: WorkcellConfig, shape: Shape) -> tuple[Mat, Mat]:
+    """The box the body of the slimmest tool that may hold a part going in sideways fills behind it
+    at its mate (assembly frame): the tool reaches in along the insertion, so a part low beside the
+    base part can be clear of the jaws while the tool holding it is not (a driver on a set screw)."""
+    step = next(s for s in assembly.sequence if s.part == shape.part.id)
+    direction = np.asarray(step.direction, dtype=float)
+    able, _ = candidate_grippers(cell, shape, shape.part.part_class in THREADED_CLASSES)
+    tool = min(able or cell.grippers, key=lambda g: min(g.body[:2]))
+    half = min(tool.body[:2]) / 2
+    centre = (shape.lo + shape.hi) / 2
+    trailing = centre - direction * float(np.abs(direction) @ (shape.hi - shape.lo)) / 2
+    near = trailing - direction * (tool.finger_length - _PALM)
+    far = near - direction * tool.body[2]
+    lateral = half * (1.0 - np.abs(direction))
+    return np.minimum(near, far) - lateral, np.maximum(near, far) + lateral
 
 
 def _riser(

@@ -13,6 +13,12 @@ collision pieces (what the simulation collides; the whole bounding box where the
 none: an angle bracket's box would fill the space over its flange), the vise, its jaws and the
 table are boxes. A slender part that goes into a host is held near the end that goes in last; the
 grasp written to ``workcell.toml`` (what ``grasp_pose`` gives every script) is the one checked.
+
+Two tools grip otherwise (``GripperConfig.grips``). An inside grip stands its closed fingers on the
+axis of a bore that opens at the part's top and opens them against it: the bore's diameter is the
+width it holds, and the fingers are checked only against parts that fill that bore (anything else
+would have to be inside the part). A bit stands its tip on the part's top end, along the insertion
+(a screw driven down its own axis): the width across that end is what it holds.
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from roboasm.bores import Bore, bores_of
 from roboasm.boxes import corners
 from roboasm.constants import END_MARGIN
 from roboasm.design.model import Assembly, Part
@@ -32,12 +39,14 @@ from roboasm.workcell.layout import standoff
 
 __all__ = [
     "FINGER",
+    "INSIDE_PLAY",
     "Grasp",
     "Mate",
     "Rect",
     "Rest",
     "Shape",
     "finger_size",
+    "held_gap",
     "plan_grasp",
     "pose_spec",
     "release_opening",
@@ -59,6 +68,13 @@ _WRIST = (0.045, 0.12)
 """Half-width and length (m) of the tool changer and wrist behind the tool plate."""
 _ZONE = 0.003
 """Extra room (m) around the finger and body zones of a grasp in the tray."""
+INSIDE_PLAY = 0.001
+"""Room (m) each side between the closed fingers of an inside grip and the bore they go into: the
+lead-in a part's position in the tray allows (``constants.LEAD_IN_MM``)."""
+_ALONG = 0.999
+"""A bore lies along the TCP axis when the cosine between them is at least this (2.6 degrees)."""
+_OPENS = 1e-3
+"""A bore opens at a face (or runs through) when its entry or depth is within this of it (m)."""
 Rect = NDArray[np.float64]
 """``[x0, y0, x1, y1]``: an axis-aligned rectangle in the tray plane."""
 
@@ -79,6 +95,8 @@ class Shape:
     from_mesh: bool = False
     pieces: tuple[tuple[Mat, Mat], ...] = ()
     """Boxes (assembly frame) of its convex collision pieces, where the design folder has them."""
+    bores: tuple[Bore, ...] = ()
+    """Its round holes, where an inside grip can open (a part already in one is an obstacle)."""
 
     def boxes(self) -> list[tuple[Mat, Mat]]:
         """The part as boxes in the assembly frame: its collision pieces', else its bounding box."""
@@ -118,6 +136,7 @@ def _shape(assembly: Assembly, part: Part, folder: Path | None, cache: dict[str,
         round_axis=_round_axis(assembly, part, hi - lo),
         from_mesh=mesh is not None,
         pieces=_piece_boxes(part, folder, cache),
+        bores=bores_of(assembly, part.id),
     )
 
 
@@ -211,7 +230,7 @@ def plan_grasp(shape: Shape, rest: Rest, gripper: GripperConfig, mate: Mate) -> 
     across = [0, 1] if np.ptp(local[:, 0]) <= np.ptp(local[:, 1]) else [1, 0]
     why: list[str] = []
     for k in across:
-        found = _grasp_across(shape, tilted, k, gripper, mate)
+        found = _GRIPS[gripper.grips](shape, tilted, k, gripper, mate)
         if isinstance(found, Grasp):
             return found
         why += [found] if found not in why else []
@@ -255,6 +274,89 @@ def _grasp_across(shape: Shape, tilted: Mat, k: int, gripper: GripperConfig, mat
     return Grasp(shape.part.id, gripper.name, g, position, width, opening, bottom - depth - float(shift[2]))
 
 
+def _grasp_inside(shape: Shape, tilted: Mat, k: int, gripper: GripperConfig, mate: Mate) -> Grasp | str:
+    """The grasp with the fingers going into a bore that opens at the part's top in the tray and
+    opening against it along tray axis ``k``, or why there is none."""
+    g = _axes(tilted, k)
+    if float((shape.rotation @ g[:, 2])[2]) > 0.1:
+        return "its TCP would point up at its mate"
+    tight = shape.to_part(corners(shape.lo, shape.hi)) @ g
+    top, bottom = float(tight[:, 2].min()), float(tight[:, 2].max())
+    why = f"it has no bore along the fingers of {gripper.name}"
+    for bore in shape.bores:
+        length = _open_length(bore, g, (top, bottom))
+        if length is None:
+            continue
+        thick, wide = finger_size(gripper)
+        if math.hypot(thick, wide / 2) + INSIDE_PLAY > bore.diameter / 2:
+            why = (
+                f"its {bore.diameter * 1e3:.1f} mm bore is narrower than the closed fingers of {gripper.name}"
+            )
+            continue
+        if not gripper.holds.min_width <= bore.diameter <= gripper.holds.max_width:
+            why = (
+                f"its {bore.diameter * 1e3:.1f} mm bore is outside what {gripper.name} opens in "
+                f"({gripper.holds.min_width * 1e3:.0f} to {gripper.holds.max_width * 1e3:.0f} mm)"
+            )
+            continue
+        tcp = np.array([*(bore.origin @ g)[:2], 0.0])
+        span, filling = (top, top + length), frozenset(bore.filled_by)
+        depth = _depth(
+            shape,
+            g,
+            mate,
+            tcp=tcp,
+            shift_u=0.0,
+            extent=span,
+            width=bore.diameter,
+            gripper=gripper,
+            in_bore=filling,
+        )
+        if isinstance(depth, str):
+            why = depth
+            continue
+        opening = max(0.0, bore.diameter - 2 * finger_size(gripper)[0] - 2 * INSIDE_PLAY)
+        position = g @ (tcp + np.array([0.0, 0.0, depth]))
+        return Grasp(shape.part.id, gripper.name, g, position, bore.diameter, opening, bottom - depth)
+    return why
+
+
+def _grasp_bit(shape: Shape, tilted: Mat, k: int, gripper: GripperConfig, mate: Mate) -> Grasp | str:
+    """The grasp with the bit on the part's top end in the tray, along its insertion (a screw
+    driven down its own axis), or why there is none."""
+    g = _axes(tilted, k)
+    if float((shape.rotation @ g[:, 2]) @ mate.direction) < _ALONG:
+        return f"the bit of {gripper.name} would not point along its insertion"
+    tight = shape.to_part(corners(shape.lo, shape.hi)) @ g
+    lo, hi = tight.min(axis=0), tight.max(axis=0)
+    width = float(min(hi[0] - lo[0], hi[1] - lo[1]))
+    if not gripper.holds.min_width <= width <= gripper.holds.max_width:
+        said = "narrow" if width < gripper.holds.min_width else "wide"
+        drives = f"{gripper.holds.min_width * 1e3:.0f} to {gripper.holds.max_width * 1e3:.0f} mm"
+        return f"too {said}: {width * 1e3:.1f} mm across its end for the bit of {gripper.name} ({drives})"
+    tcp = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.0])
+    top = float(lo[2])
+    extent = (top, float(hi[2]))
+    depth = _depth(shape, g, mate, tcp=tcp, shift_u=0.0, extent=extent, width=width, gripper=gripper, at=top)
+    if isinstance(depth, str):
+        return depth
+    position = g @ (tcp + np.array([0.0, 0.0, depth]))
+    return Grasp(shape.part.id, gripper.name, g, position, width, 0.0, float(hi[2]) - depth)
+
+
+def _open_length(bore: Bore, g: Mat, extent: tuple[float, float]) -> float | None:
+    """How deep fingers coming down the TCP axis can go into ``bore`` from the part's top (m); None
+    if it does not lie along that axis or does not open at the top."""
+    if abs(float(bore.axis @ g[:, 2])) < _ALONG:
+        return None
+    top, bottom = extent
+    height = bottom - top
+    if bore.depth is None or bore.depth >= height - _OPENS:  # through the part
+        return height
+    entry = float(bore.origin @ g[:, 2])
+    return bore.depth if abs(entry - top) <= _OPENS else None
+
+
 def _trailing_shift(shape: Shape, g: Mat, mate: Mate) -> Mat:
     """The move of the grasp from the part's middle toward a slender part's trailing end, so the
     fingers stay clear of the host it goes into (part frame); none if gripped from its end."""
@@ -267,29 +369,47 @@ def _trailing_shift(shape: Shape, g: Mat, mate: Mate) -> Mat:
     return np.asarray(-(length / 2 - END_MARGIN) * axis)
 
 
+_GRIPS = {"outside": _grasp_across, "inside": _grasp_inside, "bit": _grasp_bit}
+"""The grasp of each kind of grip (``GripperConfig.grips``)."""
+
+
 def finger_size(gripper: GripperConfig) -> tuple[float, float]:
     """A finger's thickness along the closing direction and its width across it (m), as configured."""
     return gripper.finger_size
 
 
+def held_gap(gripper: GripperConfig, width: float) -> float:
+    """The gap between the fingers (m) holding a part ``width`` across, or, for an inside grip,
+    opened in a bore ``width`` across."""
+    if gripper.grips == "bit":
+        return 0.0
+    return width if gripper.grips == "outside" else max(0.0, width - 2 * finger_size(gripper)[0])
+
+
 def release_opening(gripper: GripperConfig, width: float) -> float:
     """How far apart the fingers stand once they let go of a part ``width`` across (m).
 
-    ``handling.release`` backs each finger off by the tool's ``release_room`` (else opens fully).
+    ``handling.release`` backs each finger off by the tool's ``release_room``: outward (else it
+    opens fully), or, for an inside grip, inward (else it closes fully).
     """
-    room = gripper.release_room
-    return gripper.stroke if room is None else min(gripper.stroke, width + 2 * room)
+    room, gap = gripper.release_room, held_gap(gripper, width)
+    if gripper.grips == "bit":
+        return 0.0
+    if gripper.grips == "inside":
+        return 0.0 if room is None else max(0.0, gap - 2 * room)
+    return gripper.stroke if room is None else min(gripper.stroke, gap + 2 * room)
 
 
 def _elements(width: float, gripper: GripperConfig) -> list[tuple[Mat, float, float, bool, str]]:
     """The tool as boxes: (lateral rectangle, u from, u to, swept along the insertion, what it is)."""
     fl, tcp = gripper.finger_length, float(np.linalg.norm(gripper.tcp.position))
     bx, by = gripper.body[0] / 2, gripper.body[1] / 2
-    open_x = release_opening(gripper, width) / 2
     thick, half_y = finger_size(gripper)[0], finger_size(gripper)[1] / 2
+    gap = held_gap(gripper, width)
+    open_x = release_opening(gripper, width) / 2
     out: list[tuple[Mat, float, float, bool, str]] = []
     for side in (-1, 1):
-        closed = sorted((side * width / 2, side * (width / 2 + thick)))
+        closed = sorted((side * gap / 2, side * (gap / 2 + thick)))
         opened = sorted((side * open_x, side * (open_x + thick)))
         out.append((np.array([closed[0], -half_y, closed[1], half_y]), -fl, 0.0, True, "fingers"))
         out.append(
@@ -324,23 +444,32 @@ def _depth(
     extent: tuple[float, float],
     width: float,
     gripper: GripperConfig,
+    at: float | None = None,
+    in_bore: frozenset[str] | None = None,
 ) -> float | str:
-    """The fingertips' u (depth coordinate) for the grasp: nearest the preferred grip, clear of all."""
+    """The fingertips' u (depth coordinate) for the grasp: nearest the preferred grip, clear of all
+    (``at``: the one depth there may be, a bit's on the part's end; ``in_bore``: the fingers stand
+    in the part's own bore, where only these parts, those that fill it, can be: no other is tested
+    against them, whose boxes would fill the bore's corner of a housing's convex pieces)."""
     top, bottom = extent
     height = bottom - top
     least = min(0.001, 0.4 * height)
     low = top + least + max(0.0, -shift_u)
     high = min(bottom - least, top + gripper.finger_length - 0.006) - max(0.0, shift_u)
+    if at is not None:
+        low = high = at
     if high < low:
         return f"it is too thin for the fingers of {gripper.name} ({height * 1e3:.1f} mm)"
     banned: list[tuple[float, float, str]] = []
     obstacles = _obstacle_boxes(shape, g, mate)
     for rect, a, b, swept, what in _elements(width, gripper):
         for name, lo, hi, moving in obstacles:
+            if in_bore is not None and "fingers" in what and name not in in_bore:
+                continue
             if moving != swept or not _overlaps(rect, lo - tcp, hi - tcp):
                 continue
             banned.append((lo[2] - b - _CLEAR - shift_u, hi[2] - a + _CLEAR - shift_u, f"{what}\0{name}"))
-    want = top + min(0.5 * height, 0.6 * (gripper.finger_length - 0.005), 0.03)
+    want = top + min(0.5 * height, 0.6 * (gripper.finger_length - 0.005), 0.03) if at is None else at
     best = _nearest_free(low, high, banned, want)
     if best is None:
         hits: dict[str, set[str]] = {}

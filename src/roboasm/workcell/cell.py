@@ -34,6 +34,10 @@ JointsLike = Sequence[float] | NDArray[np.float64]
 _Filter = tuple[NDArray[np.bool_], tuple[NDArray[np.int64], NDArray[np.int64]] | None]
 """The geoms that move in a motion, and the collision bit masks for it (see
 :func:`~roboasm.workcell.pairs.filter_bits`)."""
+_FIXED_PARENTS = ("world", "vise")
+"""Attachment kinds whose parent frame never moves: a part written from the same attachment object
+sits where it was written, so :meth:`Cell.apply` need not compose and write it again (a cell with a
+hundred parts applies a state at every grasp, release and tool change)."""
 _UNSKIPPABLE = 2
 """Motions of this many waypoints or fewer are checked at every one anyway (the first and the last
 always are): they get no contact margin, whose near pairs would only cost."""
@@ -59,7 +63,7 @@ def initial_state(layout: Layout, seed: int = 0) -> CellState:
     return CellState(
         joints={r.name: r.home for r in cfg.robots},
         tools=tools,
-        fingers={g.name: g.stroke for g in cfg.grippers},
+        fingers={g.name: 0.0 if g.grips == "bit" else g.stroke for g in cfg.grippers},
         parts=parts,
         vise_opening=cfg.vise.jaw_opening,
         seed=seed,
@@ -83,6 +87,8 @@ class Cell:
         self._conaffinity = self.model.geom_conaffinity.copy()
         self._filters: dict[tuple[frozenset[frozenset[str]], tuple[str, ...]], _Filter] = {}
         self.state = initial_state(layout) if state is None else state
+        self._written: dict[str, Attachment] = {}
+        """The attachment each part's free joint was last written from (attachments are frozen)."""
         self._allowed: frozenset[frozenset[str]] = frozenset()
         self._allowed_cache: list[list[bool]] | None = None
         self.apply(self.state)
@@ -158,8 +164,11 @@ class Cell:
             self.data.qpos[self._index.finger_qpos[tool]] = (
                 self._index.stroke[tool] / 2 - state.fingers[tool] / 2
             )
-        for part in state.parts:
+        for part, att in state.parts.items():
+            if att.kind in _FIXED_PARENTS and self._written.get(part) is att:
+                continue  # this very attachment was written, off a frame that never moves
             self._write_free(self._index.part_qpos[part], self.part_pose(part))
+            self._written[part] = att
         jaw = (self.layout.config.vise.jaw_opening - state.vise_opening) / 2
         self.data.qpos[self._index.jaw_qpos] = -jaw
         self._mj.mj_kinematics(self.model, self.data)

@@ -110,7 +110,9 @@ class HoldSpec(_Strict):
 
     classes: list[str] = Field(min_length=1)
     min_width: float = Field(default=0.0, ge=0, description="Narrowest graspable width (m).")
-    max_width: Positive = Field(description="Widest graspable width (m); at most the stroke.")
+    max_width: Positive = Field(
+        description="Widest graspable width (m): across the fingers, or the bore an inside grip opens in."
+    )
     max_mass: Positive = 2.0
 
 
@@ -124,6 +126,13 @@ class GripperConfig(_Strict):
     stroke: Positive = Field(description="Full finger opening (m).")
     holds: HoldSpec
     ratcheting: bool = Field(default=False, description="Can run nuts down bolts.")
+    grips: Literal["outside", "inside", "bit"] = Field(
+        default="outside",
+        description="'outside': the fingers close on the part; 'inside': they go closed into a bore "
+        "of the part and open against it (the width it holds is the bore's diameter); 'bit': a driver "
+        "bit (the two fingers, closed, stand for it) sits in the socket of a screw's head or end and "
+        "holds it on its axis (the width it holds is the screw's, across its head or end).",
+    )
     finger_length: Positive = Field(default=0.05, description="Fingers reach this far behind the TCP (m).")
     finger_size: tuple[Positive, Positive] = Field(
         default=(0.01, 0.02),

@@ -238,6 +238,7 @@ class Facade:
                 mounted_on=state.tools[g.name].robot,
                 stroke=g.stroke,
                 ratcheting=g.ratcheting,
+                grips=g.grips,
             )
             for g in self._sim.layout.config.grippers
         ]

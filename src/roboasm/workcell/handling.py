@@ -27,6 +27,7 @@ from roboasm.api.errors import (
     NameNotFoundError,
     ToolError,
 )
+from roboasm.bores import Bore, bores_of
 from roboasm.boxes import moved
 from roboasm.constants import LEAD_IN_ANGLE_DEG, LEAD_IN_MM, REST_GAP, THREAD_START
 from roboasm.design.model import THREADED_CLASSES
@@ -41,6 +42,11 @@ __all__ = ["Handler", "Mate"]
 
 _SLACK = 1e-6
 """Rounding slack (m) in comparisons of distances along an axis."""
+BIT_GAP = 5e-4
+"""How far (m) a bit's tip may stand off a screw's end and still engage it: the touching tolerance."""
+BIT_ENGAGE = 0.003
+"""How deep (m) a bit's tip may stand in a screw's end: a hex socket's depth, about half the key
+size of the smallest socket screws it drives (ISO 4762 M3: 2.5 mm key, 1.3 mm least engagement)."""
 
 Mat = NDArray[np.float64]
 
@@ -64,6 +70,7 @@ class Handler:
         parts = sim.layout.assembly.parts
         self.local_box = {p.id: _local_box(p.pose, p.bbox.min, p.bbox.max) for p in parts}
         self.step = {s.part: s for s in sim.layout.assembly.sequence}
+        self.bores = {p.id: bores_of(sim.layout.assembly, p.id) for p in parts}
 
     # --- grasp and release ------------------------------------------------------------------
     def holding(self, tool: str) -> str | None:
@@ -76,7 +83,13 @@ class Handler:
         if self.holding(tool) is not None or tool in self.sim.cell.state.gripping:
             raise ToolError(f"{tool} holds a part; use release() to let go of it")
         state = self.sim.cell.state
-        stroke = self.sim.layout.config.gripper(tool).stroke
+        spec = self.sim.layout.config.gripper(tool)
+        if spec.grips == "bit":
+            raise ToolError(
+                f"{tool} drives with a bit and has no fingers to open or close: bring the bit onto the "
+                "screw at grasp_pose() and grasp() it"
+            )
+        stroke = spec.stroke
         width = stroke if opening is None else float(opening)
         if not 0.0 <= width <= stroke:
             raise ToolError(f"{tool} opens 0 to {stroke * 1e3:.0f} mm, not {width * 1e3:.1f} mm")
@@ -91,7 +104,12 @@ class Handler:
         self._can_hold(tool, part)
         tcp = self.sim.cell.tcp(tool)
         rel = np.linalg.inv(tcp) @ self.sim.cell.part_pose(part)
-        width = self._width_between_fingers(tool, part, rel)
+        grips = self.sim.layout.config.gripper(tool).grips
+        width = {
+            "outside": self._width_between_fingers,
+            "inside": self._bore_around_fingers,
+            "bit": self._bit_on,
+        }[grips](tool, part, rel)
         state = self.sim.cell.state
         parts = dict(state.parts)
         parts[part] = Attachment.held(tool, rel)
@@ -143,6 +161,77 @@ class Handler:
             )
         return width
 
+    def gap_at(self, tool: str, part: str, rel: Mat) -> float:
+        """The finger gap of ``tool`` holding ``part`` at ``rel`` (the part in the TCP frame): the
+        part's extent across the fingers, or for an inside grip the gap opened in the widest bore
+        along the TCP axis (closed if there is none)."""
+        spec = self.sim.layout.config.gripper(tool)
+        if spec.grips == "outside":
+            lo, hi = moved(*self.local_box[part], rel)
+            return max(0.0, float(hi[0] - lo[0]))
+        thick = spec.finger_size[0]
+        bores = [
+            b for b in self.bores[part] if _fingers_in(b, rel, math.hypot(thick, spec.finger_size[1] / 2))
+        ]
+        return max(0.0, bores[0].diameter - 2 * thick) if bores else 0.0
+
+    def _bit_on(self, tool: str, part: str, rel: Mat) -> float:
+        """A bit's grip (no finger gap): GraspError unless the bit's tip sits on the part's end, on
+        the axis it is driven along, and the part's end is as wide as the tool drives."""
+        spec = self.sim.layout.config.gripper(tool)
+        lo, hi = moved(*self.local_box[part], rel)
+        axis = self._drive_axis(part, rel)
+        off_mm = float(np.hypot((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2)) * 1e3
+        width = float(min(hi[0] - lo[0], hi[1] - lo[1]))
+        on_end = -BIT_ENGAGE - _SLACK <= float(lo[2]) <= BIT_GAP
+        if (
+            axis is None
+            or float(axis[2]) < math.cos(math.radians(LEAD_IN_ANGLE_DEG))
+            or off_mm > LEAD_IN_MM
+            or not on_end
+        ):
+            holds = f"-{BIT_ENGAGE * 1e3:.0f} to {BIT_GAP * 1e3:.1f} mm holds"
+            raise GraspError(
+                f"the bit of {tool} is not on the end of {part} along the axis it is driven in: its end is "
+                f"{float(lo[2]) * 1e3:.1f} mm from the bit's tip along TCP z ({holds}), its centre "
+                f"{off_mm:.1f} mm off the TCP axis; move the TCP to grasp_pose() first"
+            )
+        if not spec.holds.min_width <= width <= spec.holds.max_width:
+            drives = f"{spec.holds.min_width * 1e3:.0f} to {spec.holds.max_width * 1e3:.0f} mm"
+            raise GraspError(f"{part} is {width * 1e3:.1f} mm across its end; {tool} drives {drives}")
+        return 0.0
+
+    def _drive_axis(self, part: str, rel: Mat) -> Mat | None:
+        """The direction ``part`` goes in along (its insertion), in the TCP frame; None if it has none."""
+        step = self.step.get(part)
+        if step is None or step.direction is None:
+            return None
+        own = self.sim.layout.assembly.part(part).pose.rotation_matrix().T @ np.asarray(step.direction)
+        return np.asarray(rel[:3, :3] @ own, dtype=float)
+
+    def _bore_around_fingers(self, tool: str, part: str, rel: Mat) -> float:
+        """The gap the fingers of an inside grip open to against a bore of the part they stand in;
+        GraspError unless the closed fingers stand in one, along it, that the tool opens in."""
+        spec = self.sim.layout.config.gripper(tool)
+        gap, thick = self.sim.cell.state.fingers[tool], spec.finger_size[0]
+        lo, hi = moved(*self.local_box[part], rel)
+        tips_in = lo[2] < -_SLACK and hi[2] > _SLACK  # the tips past the part's near face, not beyond it
+        corner = math.hypot(gap / 2 + thick, spec.finger_size[1] / 2)  # a finger's outer corner, off the axis
+        bores = [b for b in self.bores[part] if tips_in and _fingers_in(b, rel, corner)]
+        if not bores:
+            raise GraspError(
+                f"the fingers of {tool} (closed to {gap * 1e3:.1f} mm, {(gap + 2 * thick) * 1e3:.1f} mm "
+                f"across their outsides) do not stand in a bore of {part} along the TCP z axis; its bores: "
+                f"{_bores_said(self.bores[part])}; close() the fingers and move the TCP to grasp_pose() first"
+            )
+        diameter = bores[0].diameter
+        if not spec.holds.min_width <= diameter <= spec.holds.max_width:
+            raise GraspError(
+                f"the {diameter * 1e3:.1f} mm bore of {part} is outside what {tool} opens in "
+                f"({spec.holds.min_width * 1e3:.0f} to {spec.holds.max_width * 1e3:.0f} mm)"
+            )
+        return max(0.0, diameter - 2 * thick)
+
     def release(self, robot: str) -> str | None:
         """Open the fingers; the part stays mated, rests on what is below it, or is dropped."""
         tool = self._tool(robot)
@@ -150,8 +239,7 @@ class Handler:
         state = self.sim.cell.state
         spec = self.sim.layout.config.gripper(tool)
         held = part is not None or tool in state.gripping
-        room = spec.release_room
-        opening = min(spec.stroke, state.fingers[tool] + 2 * room) if held and room else spec.stroke
+        opening = _let_go(spec.grips, spec.stroke, state.fingers[tool], spec.release_room if held else None)
         fingers = dict(state.fingers) | {tool: opening}
         if part is None:
             gripping = {t: p for t, p in state.gripping.items() if t != tool}
@@ -328,6 +416,34 @@ class Handler:
     def _known_part(self, part: str) -> None:
         if part not in self.sim.cell.state.parts:
             raise NameNotFoundError("part", part, list(self.sim.cell.state.parts))
+
+
+def _let_go(grips: str, stroke: float, gap: float, room: float | None) -> float:
+    """The finger gap after a release: each finger backs off by ``room`` (outward, or inward for an
+    inside grip); with no room (or nothing held) the fingers open fully, or close fully. A bit
+    stays as it is: the tool lets go by backing off."""
+    if grips == "bit":
+        return 0.0
+    if grips == "inside":
+        return 0.0 if room is None else max(0.0, gap - 2 * room)
+    return stroke if room is None else min(stroke, gap + 2 * room)
+
+
+def _fingers_in(bore: Bore, rel: Mat, reach: float) -> bool:
+    """Whether fingers reaching ``reach`` (m) from the TCP z axis stand inside ``bore`` along it, the
+    part at ``rel`` in the TCP frame: the axes parallel within the lead-in angle and the TCP axis
+    inside the bore by that reach."""
+    axis = rel[:3, :3] @ bore.axis
+    if abs(float(axis[2])) < math.cos(math.radians(LEAD_IN_ANGLE_DEG)):
+        return False
+    point = rel[:3, :3] @ bore.origin + rel[:3, 3]
+    at_tcp = point - axis * (point[2] / axis[2])  # where the bore's axis crosses the TCP's xy plane
+    return float(np.hypot(at_tcp[0], at_tcp[1])) + reach <= bore.diameter / 2 + _SLACK
+
+
+def _bores_said(bores: tuple[Bore, ...]) -> str:
+    """The bores of a part in words (diameters, mm)."""
+    return ", ".join(f"{b.diameter * 1e3:.1f} mm" for b in bores) or "none"
 
 
 def _angle(r0: Mat, r1: Mat) -> float:

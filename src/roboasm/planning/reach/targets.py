@@ -19,7 +19,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from roboasm.boxes import moved
 from roboasm.planning.reach.report import Kind
 from roboasm.types import Pose
 from roboasm.workcell.layout import Layout
@@ -157,16 +156,15 @@ class Targets:
     def _hand(self, base: CellState, target: Target, tool: str) -> dict[str, object]:
         """Fingers (and the held part) for a part target: open over the slot, closed on the part."""
         assert target.part is not None
-        part, stroke = target.part, self.layout.config.gripper(tool).stroke
+        part, spec = target.part, self.layout.config.gripper(tool)
         lo, hi = self.sim.handler.local_box[part]
-        if not target.held:
-            opening = min(stroke, float(max(hi[0] - lo[0], hi[1] - lo[1])) + OPEN_MARGIN)
-            return {"fingers": dict(base.fingers) | {tool: opening}}
+        if not target.held:  # an inside grip comes down closed
+            wide = min(spec.stroke, float(max(hi[0] - lo[0], hi[1] - lo[1])) + OPEN_MARGIN)
+            return {"fingers": dict(base.fingers) | {tool: 0.0 if spec.grips == "inside" else wide}}
         assert target.grasp is not None
         rel = np.asarray(np.linalg.inv(target.grasp), dtype=np.float64)
-        across = moved(lo, hi, rel)
         held = Attachment.held(tool, rel)
-        width = min(stroke, max(0.0, float(across[1][0] - across[0][0])))
+        width = min(spec.stroke, self.sim.handler.gap_at(tool, part, rel))
         return {"parts": dict(base.parts) | {part: held}, "fingers": dict(base.fingers) | {tool: width}}
 
     # --- the tool on the flange -------------------------------------------------------------
