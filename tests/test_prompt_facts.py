@@ -300,3 +300,21 @@ def test_grasp_pose_is_the_grasp_for_pick(sga: History) -> None:
     system = " ".join(sga.system[0].content.split())
     assert "Pick with `grasp_pose(part, tool)`" in system
     assert "grasp_pose for all_purpose_gripper" in _context(sga)
+
+
+def test_each_parts_bores_are_given_as_the_design_has_them(layout: Layout, sga: History) -> None:
+    """An inside grip is chosen by bore diameter: every part's line lists its holes' diameters (mm),
+    read back from the text against the assembly's holes."""
+    text = _context(sga)
+    holed = {h.part for h in layout.assembly.holes}
+    assert holed
+    for part in layout.assembly.parts:
+        line = next(row for row in text.splitlines() if row.startswith(f"- {part.id} "))
+        match = re.search(r"; bores ([\d., ]+) mm across", line)
+        if part.id not in holed:
+            assert match is None
+            continue
+        assert match, line
+        said = sorted(float(v) for v in match.group(1).split(", "))
+        want = sorted({round(h.diameter * 1e3, 1) for h in layout.assembly.holes if h.part == part.id})
+        assert said == pytest.approx(want, abs=0.051)

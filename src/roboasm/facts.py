@@ -51,6 +51,9 @@ class PartFact(_Frozen):
     grasp_tools: tuple[str, ...] = Field(
         default=(), description="Tools with a grasp frame for it (``grasp_pose(part, tool)``)."
     )
+    bores: tuple[float, ...] = Field(
+        default=(), description="Diameters (m) of its round holes, widest first: where an inside grip opens."
+    )
 
 
 class ToolFact(_Frozen):

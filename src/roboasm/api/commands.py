@@ -81,8 +81,9 @@ class Gripper(Protocol):
         its fingers, closed (:meth:`close`), stand in a round hole of the part, parallel to the TCP
         z axis, the tips past the part's near face; grasp opens them against the bore, whose
         diameter must be within the tool's grip range. A tool whose ``grips`` is "bit" engages a
-        screw instead: the bit's tip (the TCP) on the screw's end, within 0.5 mm off it or 3 mm into
-        its socket, on the axis the screw goes in along (within the lead-in: 1 mm, 2 degrees).
+        screw instead: the bit's tip (the TCP) on the screw's end, at most 0.5 mm short of it or 3 mm
+        into its socket along TCP z, the screw's centre within 1 mm of the TCP axis and its axis (the
+        way it goes in) within 2 degrees of TCP z; release() then lets go as the driver backs off.
         Raises GraspError otherwise.
         """
         ...

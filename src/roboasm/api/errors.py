@@ -207,7 +207,7 @@ class HostError(InsertionError):
 
 
 class FastenError(WorkcellError):
-    """A nut cannot be run down: no ratcheting tool, or no thread started on its bolt."""
+    """A nut or screw cannot be run down its thread: no ratcheting tool, or no thread started."""
 
 
 class DetectionError(WorkcellError):

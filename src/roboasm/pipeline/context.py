@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from roboasm.boxes import moved
-from roboasm.design.model import THREADED_CLASSES, Part
+from roboasm.design.model import THREADED_CLASSES, Assembly, Part
 from roboasm.facts import CellFacts, FrameFact, PartFact, RobotFact, ToolFact
 from roboasm.types import Pose, Vec3
 from roboasm.workcell import kinematics
@@ -34,7 +34,9 @@ def build_facts(layout: Layout) -> CellFacts:
         design=assembly.name,
         base_part=assembly.base_part,
         mode=config.mode,
-        parts=tuple(_part(assembly.part(p), steps.get(p), _grasp_tools(layout, p)) for p in order),
+        parts=tuple(
+            _part(assembly.part(p), steps.get(p), _grasp_tools(layout, p), _bores(assembly, p)) for p in order
+        ),
         tools=tuple(_tool(g, layout) for g in config.grippers),
         robots=tuple(_robot(r, config) for r in config.robots),
         cameras=tuple(r.camera.name for r in config.robots if r.camera),
@@ -101,7 +103,12 @@ def _grasp_tools(layout: Layout, part: str) -> tuple[str, ...]:
     return tuple(g.name for g in layout.config.grippers if (part, g.name) in layout.grasps)
 
 
-def _part(part: Part, step: object, grasps: tuple[str, ...]) -> PartFact:
+def _bores(assembly: Assembly, part: str) -> tuple[float, ...]:
+    """The diameters of the part's round holes (m, rounded), widest first, each once."""
+    return tuple(sorted({_round(h.diameter, 5) for h in assembly.holes if h.part == part}, reverse=True))
+
+
+def _part(part: Part, step: object, grasps: tuple[str, ...], bores: tuple[float, ...]) -> PartFact:
     host = getattr(step, "host", None)
     size = tuple(round(float(v), 4) for v in _local_size(part))
     lo, hi = _local_box(part)
@@ -118,6 +125,7 @@ def _part(part: Part, step: object, grasps: tuple[str, ...]) -> PartFact:
         insert_axis=getattr(step, "direction", None),
         threaded=part.part_class in THREADED_CLASSES and host is not None,
         grasp_tools=grasps,
+        bores=bores,
     )
 
 
