@@ -211,3 +211,35 @@ def test_set_screws_sunk_in_collars_are_driven_on_a_bit(tmp_path: Path) -> None:
     assert outcome.ok, outcome.record.stop_reason
     fastened = {s.part: s.robot for s in outcome.record.plan if s.behavior == "Fasten"}
     assert set(screws) <= set(fastened)
+
+
+def _init_and_run(kind: str, seed: int, root: Path) -> None:
+    design = CORPUS[kind](root / f"{kind}.step", seed)
+    report = init_design(design.path, root / kind)
+    assert report.ready, report.lines()
+    _run(root / kind, root / "run")
+
+
+@pytest.mark.slow
+def test_a_set_screw_whose_bit_hangs_by_the_far_robot_is_driven_by_that_robot(tmp_path: Path) -> None:
+    """The collar set of seed 1: a set screw goes in sideways from the right, but the bit driver
+    hangs at the left end of the rack, out of the right robot's reach: the left one fetches it and
+    drives the screw from the far side (before, the right robot went for the bit and could not)."""
+    _init_and_run("collar_set", 1, tmp_path)
+
+
+@pytest.mark.slow
+def test_a_bit_backs_off_a_sideways_set_screw_only_as_far_as_it_reaches_in(tmp_path: Path) -> None:
+    """The collar set of seed 2: the left robot drives a set screw sideways near its own base; a
+    straight 10 cm retreat folded its arm into itself. It backs off its bit's length and a
+    centimetre, and goes home the planned way."""
+    _init_and_run("collar_set", 2, tmp_path)
+
+
+@pytest.mark.slow
+def test_a_planned_path_is_judged_by_the_planners_own_contact_rule(tmp_path: Path) -> None:
+    """The toy car of seed 1: a wheel carried past an axle. Tested with the motion check's 3 cm
+    margin, MuJoCo put the two meshes 0.59 mm deep; without it (the planner's test), under the
+    0.5 mm tolerance, so every path the planner found was refused and the Move failed. A contact
+    found under the margin is confirmed without it."""
+    _init_and_run("toy_car", 1, tmp_path)

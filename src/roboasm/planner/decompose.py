@@ -3,11 +3,12 @@
 Rules, in assembly-sequence order: for each part choose the tool (one that holds its class, its
 mass and its width; a ratcheting one if it runs down a thread), then the robot (the one that has
 that tool mounted, else, of the robots nearest its rack slot, the one whose mounted tool is needed
-again latest; a part that goes in sideways is fetched by a robot on the side it comes from, and a
-robot holding the tool another needs changes to a free one on its side of the rack first); then ChangeTool if
-needed, Pick, Move to the part's approach frame, Insert / Fasten / Place, Release; Clamp after the
-base part; Home for every robot at the end. No design, part or tool name appears here: everything
-comes from the facts the prompt carries.
+again latest; a part that goes in sideways is fetched by a robot on the side it comes from unless
+only the other robot is near its tool's slot, and a robot holding the tool another needs changes to
+a free one on its side of the rack first); then ChangeTool if needed, Pick, Move to the part's
+approach frame, Insert / Fasten / Place, Release; Clamp after the base part; Home for every robot at
+the end. No design, part or tool name appears here: everything comes from the facts the prompt
+carries.
 """
 
 from __future__ import annotations
@@ -72,11 +73,14 @@ def _choose_robot(
     facts: CellFacts, mounted: dict[str, str | None], tool: ToolFact, later: list[str], side: list[str]
 ) -> str:
     """Of the robots on the approach's ``side``: who has ``tool`` already; else, of those near its rack
-    slot, whose tool is needed latest."""
+    slot (all near it if none of the side's is), whose tool is needed latest."""
     for robot in side:
         if mounted[robot] == tool.name:
             return robot
-    near = [r for r in _near_the_rack_slot(facts, tool) if r in side] or side
+    # a slot near none of the side's robots is out of their reach: the robots near it come from the
+    # far side instead (a longer way round the fixture, where the side's cannot fetch the tool at all)
+    slot_near = _near_the_rack_slot(facts, tool)
+    near = [r for r in slot_near if r in side] or slot_near
 
     def next_use(robot: str) -> int:
         name = mounted[robot]

@@ -17,6 +17,7 @@ from roboasm.api.errors import CollisionError, DetectionError, PlanningError
 from roboasm.behaviors import behavior
 from roboasm.facts import CellFacts
 from roboasm.failures import Failure
+from roboasm.planner.decompose import choose_tool
 from roboasm.templating import strict_environment
 from roboasm.types import Behavior
 
@@ -29,6 +30,10 @@ MACHINES = frozenset(("robot-robot", "robot-tool", "tool-robot", "tool-tool"))
 """Collision kinds between an arm or tool and an arm or tool (maybe another robot's), not a part."""
 LOOK = 0.15
 """How high above a part's slot a camera that could not see the part looks from (m)."""
+TIP_CLEARANCE = 0.01
+"""How far beyond the palm's old place the fingertips go when a tool backs away from a part it let
+go of (m): backed off its fingers' length, the tips stand where the palm was, clear of all that lay
+between the fingers; the centimetre keeps them off its top."""
 
 
 @cache
@@ -62,7 +67,18 @@ def _options(facts: CellFacts, subtask: dict[str, Any], failures: list[Failure])
         "camera": _camera(facts, robot),
         "assorted": facts.mode == "assorted",
         "grips": next((t.grips for t in facts.tools if t.name == subtask.get("tool")), "outside"),
+        "retreat": _retreat(facts, subtask.get("part")),
     }
+
+
+def _retreat(facts: CellFacts, part: str | None) -> float:
+    """How far the tool that holds ``part`` backs away along its axis after letting go (m): its
+    fingers' length and :data:`TIP_CLEARANCE`, no farther in a straight line (beyond, ``home()``
+    finds its way; a longer straight retreat folds an arm that reached in sideways near its base)."""
+    held = next((p for p in facts.parts if p.id == part), None)
+    longest = max(t.finger_length for t in facts.tools)
+    fingers = choose_tool(facts, held).finger_length if held is not None else longest
+    return round(fingers + TIP_CLEARANCE, 4)
 
 
 def _camera(facts: CellFacts, robot: str | None) -> str | None:

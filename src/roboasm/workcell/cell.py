@@ -327,6 +327,8 @@ class Cell:
             while True:
                 self._set_joints(robot, points[k], chain, carried[k])
                 hits, clearance = self._contacts()
+                if hits and skips:
+                    hits, clearance = self._unmargined(moving), 0.0
                 if hits or k == len(points) - 1:
                     break
                 k = k + 1 if moved is None else sweep.next_check(moved, k, clearance)
@@ -360,6 +362,19 @@ class Cell:
             yield
         finally:
             self.model.geom_margin[:], self.model.body_margin[:] = saved
+
+    def _unmargined(self, moving: NDArray[np.bool_]) -> list[Hit]:
+        """The forbidden contacts here as a test without the margin reports them, the rule of
+        :meth:`probe` (the planner's) and of a target check: MuJoCo's depth between two meshes is an
+        estimate that moves with the margin (a held wheel by an axle: 0.59 mm with it, under the
+        0.5 mm tolerance without), so a path the planner found free could fail its final check."""
+        margins = self.model.geom_margin.copy(), self.model.body_margin.copy()
+        self.model.geom_margin[moving] = 0.0  # the compiled model's own margin
+        self.model.body_margin[self.model.geom_bodyid[moving]] = 0.0
+        try:
+            return self.hits()
+        finally:
+            self.model.geom_margin[:], self.model.body_margin[:] = margins
 
     def _carried_radius(self, robot: str, moving: NDArray[np.bool_]) -> float:
         """Radius (m) of the ball around the flange origin that holds the tool and what it carries."""
