@@ -5,7 +5,7 @@ default 0 1 2): the STEP file is written in a temporary folder, ``init_design`` 
 folder of it, and where init reports it ready, ``start_run`` assembles it with the built-in planner
 (offline, pictures off, no call limit). One row per design: kind, seed, parts, whether init was
 ready, whether the run verified, seconds, and for a failure the stage (init or run) and one line
-saying why (init's first problem or unholdable part, or the run's stop reason). A RoboasmError is
+saying why (init's first unholdable part or problem, or the run's stop reason). A RoboasmError is
 a failure row; any other exception is printed as a row, then raised. The last line is
 ``designs verified: A of B``.
 
@@ -95,8 +95,9 @@ def one(kind: str, seed: int, work: Path) -> Row:
 
 
 def _init_reason(report: InitReport) -> str:
-    """Init's first problem, else its first part that no gripper can hold."""
-    if report.problems:
+    """Init's first part that no gripper can hold (the cause: its targets go unchecked for it), else
+    its first problem."""
+    if not report.unholdable:
         return report.problems[0]
     part, why = next(iter(report.unholdable.items()))
     return f"no gripper can hold {part}: {why}"

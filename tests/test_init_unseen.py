@@ -243,3 +243,16 @@ def test_a_planned_path_is_judged_by_the_planners_own_contact_rule(tmp_path: Pat
     0.5 mm tolerance, so every path the planner found was refused and the Move failed. A contact
     found under the margin is confirmed without it."""
     _init_and_run("toy_car", 1, tmp_path)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_nested_drive_module_assembles(tmp_path: Path, seed: int) -> None:
+    """Its 608 bearing goes in sideways, flush into a pillow block whose axis is 22 mm over the base
+    plate: the bore gripper's body, long along its jaws' travel and 40 mm across it, passes over the
+    plate (an 80 mm square body met it). The pulley's M3 set screw stands sunk in the hub: the bit,
+    as thin as the M3 set screw's 1.5 mm key, follows it into the tapped hole, and its 3 mm end is
+    in the bit driver's 3 to 16 mm whatever the rounding (2.9999999 mm was refused). Seed 2 carries
+    the pulley past the housing with 1 mm to spare, where the planner's first path grazed it between
+    its checks: the search again takes the next seed (the same seed found the same path)."""
+    _init_and_run("drive_module", seed, tmp_path)

@@ -8,8 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from roboasm.constants import WIDTH_TOLERANCE
 from roboasm.errors import ConfigError
-from roboasm.workcell.config import PoseSpec, load_workcell_config
+from roboasm.workcell.config import HoldSpec, PoseSpec, load_workcell_config
 from roboasm.workcell.layout import load_layout
 
 from .conftest import TRUCK
@@ -106,3 +107,11 @@ def test_scene_compiles_and_renders_a_picture_that_is_not_blank(layout, tmp_path
     assert image.shape == (240, 320, 3) and image.std() > 20
     write_png(tmp_path / "cell.png", image)
     assert (tmp_path / "cell.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_width_a_rounding_short_of_a_range_is_in_it_and_a_tenth_of_a_millimetre_more_is_not() -> None:
+    """A 3 to 16 mm range takes a 3 mm end measured 2.9999999 mm, not one 0.2 mm narrower."""
+    holds = HoldSpec(classes=["screw"], min_width=0.003, max_width=0.016)
+    assert holds.takes(0.0029999999) and holds.takes(0.016 + WIDTH_TOLERANCE / 2)
+    assert not holds.takes(0.0028) and not holds.takes(0.0162)
+    assert holds.takes(0.01)

@@ -16,6 +16,7 @@ __all__ = [
     "REST_GAP",
     "SLENDER",
     "THREAD_START",
+    "WIDTH_TOLERANCE",
 ]
 
 REST_GAP = 0.003
@@ -43,3 +44,8 @@ NEAR = 0.25
 """Robots this much farther (m, in the table plane) from a tool's rack slot than the closest still
 count as near it: under a quarter of the 1.1 m between the two bases of the default cell, so a slot at
 the middle of the rack is near both robots and one at either end only near its own."""
+WIDTH_TOLERANCE = 1e-4
+"""A width this close (m) to the end of a gripper's range is in it: measured through rotations, an
+M3 set screw's 3 mm end came out 2.9999999 mm, below a range from 3 mm; across a tessellated mesh a
+round part comes out short of its drawn diameter by a chord's sagitta. The design's own contact
+tolerance (0.1 mm) covers both."""

@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 
 from roboasm.bores import Bore, bores_of
 from roboasm.boxes import corners
-from roboasm.constants import END_MARGIN
+from roboasm.constants import END_MARGIN, WIDTH_TOLERANCE
 from roboasm.design.model import Assembly, Part
 from roboasm.workcell.config import GripperConfig, PoseSpec
 from roboasm.workcell.layout import standoff
@@ -253,7 +253,7 @@ def _grasp_across(shape: Shape, tilted: Mat, k: int, gripper: GripperConfig, mat
     lo, hi = box.min(axis=0), box.max(axis=0)
     width = float(hi[0] - lo[0])
     holds = gripper.holds
-    if not holds.min_width <= width <= min(holds.max_width, gripper.stroke):
+    if not holds.takes(width) or width > gripper.stroke + WIDTH_TOLERANCE:
         return (
             f"too {'narrow' if width < holds.min_width else 'wide'}: {width * 1e3:.1f} mm across the fingers "
             f"of {gripper.name}, which grips {holds.min_width * 1e3:.0f} to {holds.max_width * 1e3:.0f} mm"
@@ -293,7 +293,7 @@ def _grasp_inside(shape: Shape, tilted: Mat, k: int, gripper: GripperConfig, mat
                 f"its {bore.diameter * 1e3:.1f} mm bore is narrower than the closed fingers of {gripper.name}"
             )
             continue
-        if not gripper.holds.min_width <= bore.diameter <= gripper.holds.max_width:
+        if not gripper.holds.takes(bore.diameter):
             why = (
                 f"its {bore.diameter * 1e3:.1f} mm bore is outside what {gripper.name} opens in "
                 f"({gripper.holds.min_width * 1e3:.0f} to {gripper.holds.max_width * 1e3:.0f} mm)"
@@ -330,14 +330,28 @@ def _grasp_bit(shape: Shape, tilted: Mat, k: int, gripper: GripperConfig, mate: 
     tight = shape.to_part(corners(shape.lo, shape.hi)) @ g
     lo, hi = tight.min(axis=0), tight.max(axis=0)
     width = float(min(hi[0] - lo[0], hi[1] - lo[1]))
-    if not gripper.holds.min_width <= width <= gripper.holds.max_width:
+    if not gripper.holds.takes(width):
         said = "narrow" if width < gripper.holds.min_width else "wide"
         drives = f"{gripper.holds.min_width * 1e3:.0f} to {gripper.holds.max_width * 1e3:.0f} mm"
         return f"too {said}: {width * 1e3:.1f} mm across its end for the bit of {gripper.name} ({drives})"
     tcp = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.0])
     top = float(lo[2])
     extent = (top, float(hi[2]))
-    depth = _depth(shape, g, mate, tcp=tcp, shift_u=0.0, extent=extent, width=width, gripper=gripper, at=top)
+    # the bit, thinner than the screw's end it stands in, follows the screw into the host's hole:
+    # the screw's own insertion clears it there (the host's pieces' boxes would fill the hole)
+    beside = frozenset([mate.host]) if mate.host is not None else None
+    depth = _depth(
+        shape,
+        g,
+        mate,
+        tcp=tcp,
+        shift_u=0.0,
+        extent=extent,
+        width=width,
+        gripper=gripper,
+        at=top,
+        beside=beside,
+    )
     if isinstance(depth, str):
         return depth
     position = g @ (tcp + np.array([0.0, 0.0, depth]))
@@ -446,11 +460,13 @@ def _depth(
     gripper: GripperConfig,
     at: float | None = None,
     in_bore: frozenset[str] | None = None,
+    beside: frozenset[str] | None = None,
 ) -> float | str:
     """The fingertips' u (depth coordinate) for the grasp: nearest the preferred grip, clear of all
     (``at``: the one depth there may be, a bit's on the part's end; ``in_bore``: the fingers stand
     in the part's own bore, where only these parts, those that fill it, can be: no other is tested
-    against them, whose boxes would fill the bore's corner of a housing's convex pieces)."""
+    against them, whose boxes would fill the bore's corner of a housing's convex pieces; ``beside``:
+    parts the fingers are not tested against, a hole's host where a bit follows its screw in)."""
     top, bottom = extent
     height = bottom - top
     least = min(0.001, 0.4 * height)
@@ -465,6 +481,8 @@ def _depth(
     for rect, a, b, swept, what in _elements(width, gripper):
         for name, lo, hi, moving in obstacles:
             if in_bore is not None and "fingers" in what and name not in in_bore:
+                continue
+            if beside is not None and "fingers" in what and name in beside:
                 continue
             if moving != swept or not _overlaps(rect, lo - tcp, hi - tcp):
                 continue

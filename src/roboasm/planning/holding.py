@@ -60,7 +60,7 @@ def candidate_grippers(cell: WorkcellConfig, shape: Shape, threaded: bool) -> tu
     able.sort(
         key=lambda g: (
             part.part_class not in g.holds.classes,
-            not g.holds.min_width <= smallest <= g.holds.max_width,
+            not g.holds.takes(smallest),
         )
     )
     return able, ""

@@ -15,6 +15,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from roboasm.constants import WIDTH_TOLERANCE
 from roboasm.errors import ConfigError, valid_names
 from roboasm.types import Pose
 
@@ -114,6 +115,10 @@ class HoldSpec(_Strict):
         description="Widest graspable width (m): across the fingers, or the bore an inside grip opens in."
     )
     max_mass: Positive = 2.0
+
+    def takes(self, width: float) -> bool:
+        """True if ``width`` (m) is within the range, give or take :data:`WIDTH_TOLERANCE`."""
+        return self.min_width - WIDTH_TOLERANCE <= width <= self.max_width + WIDTH_TOLERANCE
 
 
 class GripperConfig(_Strict):

@@ -154,7 +154,7 @@ class Handler:
                 f"{width * 1e3:.1f} mm wide, fingers open {opening * 1e3:.1f} mm; "
                 "move the TCP to grasp_pose() first"
             )
-        if not spec.holds.min_width <= width <= spec.holds.max_width:
+        if not spec.holds.takes(width):
             raise GraspError(
                 f"{part} is {width * 1e3:.1f} mm across the fingers; {tool} grips "
                 f"{spec.holds.min_width * 1e3:.0f} to {spec.holds.max_width * 1e3:.0f} mm"
@@ -196,7 +196,7 @@ class Handler:
                 f"{float(lo[2]) * 1e3:.1f} mm from the bit's tip along TCP z ({holds}), its centre "
                 f"{off_mm:.1f} mm off the TCP axis; move the TCP to grasp_pose() first"
             )
-        if not spec.holds.min_width <= width <= spec.holds.max_width:
+        if not spec.holds.takes(width):
             drives = f"{spec.holds.min_width * 1e3:.0f} to {spec.holds.max_width * 1e3:.0f} mm"
             raise GraspError(f"{part} is {width * 1e3:.1f} mm across its end; {tool} drives {drives}")
         return 0.0
@@ -225,7 +225,7 @@ class Handler:
                 f"{_bores_said(self.bores[part])}; close() the fingers and move the TCP to grasp_pose() first"
             )
         diameter = bores[0].diameter
-        if not spec.holds.min_width <= diameter <= spec.holds.max_width:
+        if not spec.holds.takes(diameter):
             raise GraspError(
                 f"the {diameter * 1e3:.1f} mm bore of {part} is outside what {tool} opens in "
                 f"({spec.holds.min_width * 1e3:.0f} to {spec.holds.max_width * 1e3:.0f} mm)"

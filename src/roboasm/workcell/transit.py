@@ -5,11 +5,11 @@ straight joint move collides, :func:`roboasm.planning.search_path` looks for a p
 space with the cell's own collision rules (:meth:`Cell.probe`: held parts, mounted tools, the
 other robot where it stands, allowed contacts). Its edges are checked every
 ``[motion] resolution`` while searching; the path it returns is checked again segment by segment
-at the straight move's :data:`~roboasm.workcell.motion.STEP` (and searched again, finer, in the
-rare case that finds a contact the coarse check stepped over). The path's corners become the log
-entry's via points, each with the largest blend radius (up to ``[motion] blend``) whose chord
-across the corner is collision-free too, so that the URScript export's blends stay on checked
-ground.
+at the straight move's :data:`~roboasm.workcell.motion.STEP` (and searched again, finer and with
+the next seed, in the rare case that finds a contact the coarse check stepped over). The path's
+corners become the log entry's via points, each with the largest blend radius (up to
+``[motion] blend``) whose chord across the corner is collision-free too, so that the URScript
+export's blends stay on checked ground.
 """
 
 from __future__ import annotations
@@ -86,8 +86,11 @@ def _scale(sim: Simulation, robot: str) -> Vec:
 def _planned(sim: Simulation, robot: str, blocked: _Nearest, path: list[Sequence[float]]) -> list[Via]:
     cfg, start = sim.layout.config.motion, np.asarray(sim.cell.state.joints[robot], dtype=float)
     bounds, spent, resolution = sim.arms[robot].params.limits, 0, cfg.resolution
+    retry = 0
     while spent < cfg.budget and resolution >= _FINEST:
-        settings = PathSettings(cfg.budget - spent, resolution, cfg.seed)
+        # each retry its own seed: with the last one's, the same samples pass the finer checks too
+        # and give the same path again (a contact 1 mm wide along a 2 m edge slips between them)
+        settings = PathSettings(cfg.budget - spent, resolution, cfg.seed + retry)
         with sim.cell.probe(robot) as check:
             found = search_path(
                 start,
@@ -104,7 +107,7 @@ def _planned(sim: Simulation, robot: str, blocked: _Nearest, path: list[Sequence
         try:
             sim.cell.check_motion(robot, points)
         except CollisionError:
-            resolution /= 2
+            resolution, retry = resolution / 2, retry + 1
             continue
         path.extend(points.tolist())
         return _vias(sim, robot, found.path)
