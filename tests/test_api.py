@@ -55,7 +55,8 @@ def test_the_reference_for_prompts_is_generated_from_the_api() -> None:
     for protocol in (api.Workcell, api.Robot, api.Gripper, api.Camera, api.Vise):
         for name in (n for n in vars(protocol) if not n.startswith("_")):
             assert name in text, f"{protocol.__name__}.{name} missing from the reference"
-    assert "insert(host: str, distance: float | None = None) -> None" in text
+    assert "insert(host: str, distance: float | None = None, stop_short: float = 0.0) -> None" in text
+    assert "push(part: str, host: str) -> None" in text
     assert "class UnreachableError(MotionError)" in text and "MotionException = MotionError" in text
     assert "class PartInfo:" in text and "compose(other: Pose) -> Pose" in text
     again = render_reference.__wrapped__()  # rendered anew, not the cached text

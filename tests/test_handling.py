@@ -401,3 +401,31 @@ def test_a_part_with_no_insertion_direction_is_not_inserted_and_says_why(sim: Si
         "it is placed, not inserted"
     )
     assert sim.cell.state.parts[axle].kind == "tcp"
+
+
+def test_a_part_let_go_short_of_its_seat_is_pushed_home_by_closed_fingertips(sim: Simulation) -> None:
+    """The axle inserted 3 cm short of its seat and let go rests in the hanger's bore. push() needs
+    empty, closed fingers behind its trailing end along its axis: the ``push:<part>`` frame; then the
+    tips go onto the end and on with the axle to its mate pose, and nothing holds it after."""
+    hanger, axle, tcp_start = _axle_before_the_hanger(sim)
+    left = sim.workcell.robot("robot_left")
+    assert left.gripper is not None
+    left.move_to(_up(tcp_start, 0.08))
+    left.move_linear(tcp_start)
+    left.insert(hanger, stop_short=0.03)
+    assert sim.handler.mate(axle, hanger).remaining == pytest.approx(0.03, abs=1e-4)
+    left.gripper.release()
+    assert sim.cell.state.parts[axle].reason == "placed", "let go on its axis, it rests in the bore"
+    left.move_linear(Pose.from_matrix(left.tcp_pose().matrix() @ Pose(position=(0, 0, -0.08)).matrix()))
+    with pytest.raises(ToolError, match="are open; close"):
+        left.push(axle, hanger)
+    left.gripper.close()
+    with pytest.raises(InsertionError, match="not behind its trailing end"):
+        left.push(axle, hanger)  # the TCP points down at it, across its axis
+    left.move_to(sim.workcell.frame(f"push:{axle}"))
+    left.push(axle, hanger)
+    state = sim.cell.state
+    assert state.parts[axle].parent == f"part:{hanger}" and state.parts[axle].reason == "mated"
+    assert sim.handler.mate(axle, hanger).remaining == pytest.approx(0.0, abs=1e-4)
+    assert left.gripper.holding is None and axle not in state.gripping.values()
+    assert sim.log[-1].effects == {"seated": axle, "host": hanger, "by": "push"}

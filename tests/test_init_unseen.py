@@ -256,3 +256,23 @@ def test_the_nested_drive_module_assembles(tmp_path: Path, seed: int) -> None:
     the pulley past the housing with 1 mm to spare, where the planner's first path grazed it between
     its checks: the search again takes the next seed (the same seed found the same path)."""
     _init_and_run("drive_module", seed, tmp_path)
+
+
+@pytest.mark.slow
+def test_a_headed_pin_flush_in_its_knuckles_is_let_go_short_and_pushed_home(tmp_path: Path) -> None:
+    """The hinge's ISO 2341 pin sits in its knuckles to its 1 mm head at its mate: no fingers fit
+    there. Its grasp holds it to a stop short of its seat, at most half its length (engaged over the
+    rest, it rests on its axis let go); its Insert lets go there and pushes it home, and the plan has
+    no Release for it."""
+    report, ids = _init("hinge", tmp_path)
+    assert report.ready, report.lines()
+    pin = next(pid for name, pid in ids.items() if "ISO2341" in name)
+    from roboasm.workcell.config import load_workcell_config
+
+    config = load_workcell_config(tmp_path / "hinge" / "workcell.toml")
+    pushes = [g.push for g in config.grasps if g.part == pin]
+    assert pushes and all(0 < p <= 0.5 * 0.079 for p in pushes), pushes  # PIN-4x79
+    _run(tmp_path / "hinge", tmp_path / "run")
+    plan = json.loads((tmp_path / "run" / "plan.json").read_text())
+    steps = plan["subtasks"] if isinstance(plan, dict) else plan
+    assert [s["behavior"] for s in steps if s.get("part") == pin] == ["Pick", "Move", "Insert"]

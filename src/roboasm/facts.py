@@ -54,6 +54,10 @@ class PartFact(_Frozen):
     bores: tuple[float, ...] = Field(
         default=(), description="Diameters (m) of its round holes, widest first: where an inside grip opens."
     )
+    push: float | None = Field(
+        default=None,
+        description="Pushed home: inserted held to this far (m) short of its seat, let go, pushed on.",
+    )
 
 
 class ToolFact(_Frozen):

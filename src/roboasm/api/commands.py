@@ -8,8 +8,10 @@ name :meth:`Workcell.frame` accepts); lengths are metres, angles radians.
 Named frames: ``home:<robot>``, ``approach:<part>`` (the part's mate pose backed off along
 its insertion axis until it clears its host: a straight insert() starts there), ``slot:<part>``
 (its kit-tray slot), ``mate:<part>`` (its design pose in the assembly clamped in the vise),
-``rack:<tool>`` (the tool's rack slot), ``vise``. The world frame has its origin at the centre of
-the table top, z up.
+``rack:<tool>`` (the tool's rack slot), ``vise``, ``push:<part>`` (where the TCP pushes a part
+let go short of its seat from, as it lies now: 5 mm behind its trailing end, TCP z along its axis,
+for a sideways push the fingers' pad over the end's centre). The world frame has its origin at the
+centre of the table top, z up.
 
 Grasp convention: the TCP sits at the finger tips; TCP +z points out of the flange along the tool
 (towards the part at a grasp); the fingers close along TCP x, and a finger's width lies along TCP y.
@@ -178,7 +180,7 @@ class Robot(Protocol):
         """
         ...
 
-    def insert(self, host: str, distance: float | None = None) -> None:
+    def insert(self, host: str, distance: float | None = None, stop_short: float = 0.0) -> None:
         """Push the held part into or onto ``host`` along their joint axis, and keep holding it.
 
         ``host`` must be the part's host in the assembly (``PartInfo.host``); another raises
@@ -186,7 +188,20 @@ class Robot(Protocol):
         InsertionError if it is misaligned beyond the lead-in tolerance (1.0 mm off the axis or
         2.0 degrees tilted; nothing moves). ``distance`` defaults to
         the remaining way to the mate pose. A threaded part (nut, screw) goes no further than where
-        its thread starts, 20 mm before its seat: ``fasten()`` runs it down from there.
+        its thread starts, 20 mm before its seat: ``fasten()`` runs it down from there. With
+        ``stop_short`` (m) it stops that far before its seat: a part whose grasp would put the
+        fingers in its host at the seat (``PartInfo.push``) is let go there and pushed home.
+        """
+        ...
+
+    def push(self, part: str, host: str) -> None:
+        """Push ``part``, let go on its axis in ``host``, home with the closed fingertips.
+
+        Needs empty fingers closed (``close()``; a bit has none) and the TCP behind the part's
+        trailing end on its centre line, TCP z along the insertion axis (within 1.0 mm and 2.0
+        degrees): where the TCP stood holding it, backed away along its own z. The tips move
+        straight onto that end, then on with the part to its mate pose; InsertionError if either is
+        not so (nothing moves), CollisionError if the way is not free.
         """
         ...
 
@@ -277,8 +292,8 @@ class Workcell(Protocol):
         ...
 
     def frame(self, name: str) -> Pose:
-        """A named frame in the world frame, e.g. ``slot:part_03``, ``approach:part_02``, ``vise``
-        or ``assembly`` (the frame insertion directions are given in)."""
+        """A named frame in the world frame, e.g. ``slot:part_03``, ``approach:part_02``, ``vise``,
+        ``push:part_04`` or ``assembly`` (the frame insertion directions are given in)."""
         ...
 
     def grasp_pose(self, part: str, tool: str) -> Pose:

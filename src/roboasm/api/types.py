@@ -35,6 +35,12 @@ class PartInfo(_Frozen):
         description="Unit insertion direction in the assembly frame, which moves with the base part: "
         'in the world, workcell.frame("assembly").rotate(insert_axis).',
     )
+    push: float | None = Field(
+        default=None,
+        description="Pushed home: it sits flush in its host, where fingers cannot hold it. Held by its "
+        "grasp, it goes in to this far (m) short of its seat (insert(host, stop_short=push)); then "
+        "release(), back away along TCP z, close() and push(part, host). None: inserted held.",
+    )
 
 
 class ToolInfo(_Frozen):

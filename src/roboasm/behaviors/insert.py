@@ -1,4 +1,5 @@
-"""Insert: push the held part into or onto its host along the joint axis; held until Release."""
+"""Insert: push the held part into or onto its host along the joint axis; held until Release (or let
+go short of its seat and pushed home)."""
 
 from __future__ import annotations
 
@@ -33,7 +34,10 @@ def seated_by(subtask: Subtask, sim: Simulation, log: Log, commands: tuple[str, 
 
 
 def check(subtask: Subtask, before: CellState, sim: Simulation, log: Log) -> Failure | None:
-    """Seated on its host by this subtask's own insert() (or fasten()), and still held."""
+    """Seated on its host by this subtask's own insert() (or fasten()), and still held; or pushed
+    home by its own push() (a part held only until it stops short of its seat)."""
+    if any(e.effects.get("seated") == subtask.part and e.effects.get("by") == "push" for e in log):
+        return seat_failure(subtask, sim)
     return (
         seat_failure(subtask, sim)
         or still_held(subtask, sim)

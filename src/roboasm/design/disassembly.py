@@ -34,10 +34,13 @@ _AXES = [
 """Removal directions tried after the joint axes: up first (in the assembly frame +z is up in the
 fixture, so a part removed upward goes in from above), then sideways, down last."""
 
-Holdable = Callable[[int, NDArray[np.float64], frozenset[int]], bool]
-"""``holdable(part, insertion direction, parts present)``: whether something can hold the part at its
-mate while it goes in along the direction with those parts already there (supplied by the caller:
-this module knows no grippers)."""
+Holdable = Callable[[int, NDArray[np.float64], frozenset[int]], int]
+"""``holdable(part, insertion direction, parts present)``: how well something can hold the part while
+it goes in along the direction with those parts already there, as a grade: 0 not at all, higher
+better (the caller's: :mod:`roboasm.planning.holding` gives 2 for held to its seat, 1 for held to
+a stop short of it and pushed home; this module knows no grippers)."""
+_GRADES = (2, 1, 0)
+"""The grades a removal is tried at, best first: then any removal at all."""
 _BLOCK_EPS_MM3 = 1e-2
 _MAX_STEP_MM = 5.0
 _MIN_STEP_MM = 0.25
@@ -213,7 +216,7 @@ def derive_removals(
     ``instances`` (product key, 4x4 placement in mm) lets parts with identical relative
     geometry share sweep results. With ``holdable``, a removal after which the part could be held
     as it goes back in is preferred to one after which it could not (a pin removed after the bracket
-    it locates, so that it goes in first, while nothing surrounds it).
+    it locates, so that it goes in first, while nothing surrounds it), the higher grade first.
     """
     planner = _Planner(shapes, {frozenset(c) for c in contacts}, fits, base, instances)
     remaining = set(range(len(shapes)))
@@ -233,16 +236,18 @@ def derive_removals(
 
 
 def _next_removal(planner: _Planner, remaining: set[int], holdable: Holdable | None) -> Removal | None:
-    """Removals after which the part could be held first (with ``holdable``); within those, first
-    only directions leading away from the base part, then any."""
+    """Removals after which the part could be held best first (with ``holdable``, grade by grade);
+    within a grade, first only directions leading away from the base part, then any."""
     candidates = sorted(remaining - {planner.base}, key=lambda i: (len(planner.neighbours(i, remaining)), i))
     splits = planner.cut_vertices(remaining) if planner.connected(remaining) else None
     movable = [i for i in candidates if _keeps_connected(planner, i, remaining, splits)]
-    for held in (True, False) if holdable is not None else (False,):
+    for need in _GRADES if holdable is not None else (0,):
         for away_only in (True, False):
             for i in movable:
                 for d in _free_directions(planner, i, remaining, away_only):
-                    if not held or (holdable is not None and holdable(i, -d, frozenset(remaining - {i}))):
+                    if need == 0 or (
+                        holdable is not None and holdable(i, -d, frozenset(remaining - {i})) >= need
+                    ):
                         return Removal(i, d)
     return None
 

@@ -28,7 +28,7 @@ __all__ = ["HANDLERS", "JOINT_COMMANDS", "LINEAR_COMMANDS", "Handler", "write_st
 
 JOINT_COMMANDS = frozenset({"move_joints", "move_to", "move_cartesian", "home"})
 """Commands the simulator runs as one joint-space move (``movej``)."""
-LINEAR_COMMANDS = frozenset({"move_linear", "insert", "fasten"})
+LINEAR_COMMANDS = frozenset({"move_linear", "insert", "fasten", "push"})
 """Commands the simulator runs as one straight TCP line (``movel``)."""
 
 Handler = Callable[[Writer, Arm, LogEntry, StepRecord], None]
@@ -187,6 +187,7 @@ HANDLERS: dict[str, Handler] = {
     **dict.fromkeys(JOINT_COMMANDS, _joint),
     "move_linear": _linear,
     "insert": _insert,
+    "push": _insert,  # onto the part's end and on to its seat: one straight line along its axis
     "fasten": _fasten,
     "pick_tool": _pick_tool,
     "return_tool": _return_tool,

@@ -35,7 +35,14 @@ def build_facts(layout: Layout) -> CellFacts:
         base_part=assembly.base_part,
         mode=config.mode,
         parts=tuple(
-            _part(assembly.part(p), steps.get(p), _grasp_tools(layout, p), _bores(assembly, p)) for p in order
+            _part(
+                assembly.part(p),
+                steps.get(p),
+                _grasp_tools(layout, p),
+                _bores(assembly, p),
+                layout.pushes.get(p),
+            )
+            for p in order
         ),
         tools=tuple(_tool(g, layout) for g in config.grippers),
         robots=tuple(_robot(r, config) for r in config.robots),
@@ -108,7 +115,9 @@ def _bores(assembly: Assembly, part: str) -> tuple[float, ...]:
     return tuple(sorted({_round(h.diameter, 5) for h in assembly.holes if h.part == part}, reverse=True))
 
 
-def _part(part: Part, step: object, grasps: tuple[str, ...], bores: tuple[float, ...]) -> PartFact:
+def _part(
+    part: Part, step: object, grasps: tuple[str, ...], bores: tuple[float, ...], push: float | None
+) -> PartFact:
     host = getattr(step, "host", None)
     size = tuple(round(float(v), 4) for v in _local_size(part))
     lo, hi = _local_box(part)
@@ -126,6 +135,7 @@ def _part(part: Part, step: object, grasps: tuple[str, ...], bores: tuple[float,
         threaded=part.part_class in THREADED_CLASSES and host is not None,
         grasp_tools=grasps,
         bores=bores,
+        push=push,
     )
 
 

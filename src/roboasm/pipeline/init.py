@@ -237,11 +237,11 @@ def _equip(folder: Path, base: WorkcellConfig, source: str, extracted: Assembly 
         return _Equipped(assembly, None, None)
     cell = _write_cell(folder, assembly, base, source)
     held = False
-    if cell.unholdable and assembly.sequence_derived:
+    if (cell.unholdable or cell.pushed) and assembly.sequence_derived:
         holdable = holdable_in(assembly, folder, base)
         again = extract_to_files(folder, None, True, holdable=holdable).assembly
         better = _write_cell(folder, again, base, source)
-        held = len(better.unholdable) + len(_upward(again)) < len(cell.unholdable)
+        held = _held_worse(better, again) < _held_worse(cell, assembly)
         if held:
             assembly, cell = again, better
         else:  # no better: the files go back to the plain order
@@ -250,6 +250,12 @@ def _equip(folder: Path, base: WorkcellConfig, source: str, extracted: Assembly 
     if _upward(assembly) or cell.unholdable:
         return _Equipped(assembly, cell, None, held)
     return _Equipped(assembly, cell, _reachability(folder), held)
+
+
+def _held_worse(cell: AutoCell, assembly: Assembly) -> tuple[int, int]:
+    """How far an order is from every part held to its seat, worst first: the parts it cannot do
+    (no gripper holds them, or they go in from below), then those it pushes home."""
+    return len(cell.unholdable) + len(_upward(assembly)), len(cell.pushed)
 
 
 def _write_sequence(folder: Path, assembly: Assembly) -> None:

@@ -136,10 +136,11 @@ def _near_the_rack_slot(facts: CellFacts, tool: ToolFact) -> list[str]:
 
 def _part_steps(facts: CellFacts, part: PartFact, robot: str, tool: ToolFact) -> list[Subtask]:
     """Pick, Move to the approach, Place (the base part) / Insert / Fasten (threaded), Release; then
-    Clamp after the base part."""
+    Clamp after the base part. A part pushed home is let go and pushed within its Insert."""
     put = Behavior.PLACE if part.host is None else Behavior.FASTEN if part.threaded else Behavior.INSERT
     step = Planned(robot, part, tool)
-    labels = [Behavior.PICK, Behavior.MOVE, put, Behavior.RELEASE]
+    pushed = put == Behavior.INSERT and part.push is not None
+    labels = [Behavior.PICK, Behavior.MOVE, put] + ([] if pushed else [Behavior.RELEASE])
     steps = [_plan(label, step) for label in labels]
     if part.id == facts.base_part:
         steps.append(_plan(Behavior.CLAMP, Planned(part=part)))

@@ -68,6 +68,7 @@ def _options(facts: CellFacts, subtask: dict[str, Any], failures: list[Failure])
         "assorted": facts.mode == "assorted",
         "grips": next((t.grips for t in facts.tools if t.name == subtask.get("tool")), "outside"),
         "retreat": _retreat(facts, subtask.get("part")),
+        "push": next((p.push for p in facts.parts if p.id == subtask.get("part")), None),
     }
 
 

@@ -33,6 +33,7 @@ from roboasm.errors import ConfigError
 from roboasm.planning.grasps import Grasp, Mate, Rest, Shape, plan_grasp, pose_spec, shapes, standoff
 from roboasm.planning.holding import candidate_grippers, from_below
 from roboasm.planning.kitting import kit_layout, rests
+from roboasm.planning.pushing import pushed_grasps
 from roboasm.types import Pose
 from roboasm.workcell.config import GraspConfig, PoseSpec, ViseConfig, WorkcellConfig
 from roboasm.workcell.layout import matching_parts
@@ -68,6 +69,8 @@ class AutoCell:
     unholdable: dict[str, str] = field(default_factory=dict)
     upward: list[str] = field(default_factory=list)
     """Parts that go in from below their host: the cell cannot do that step."""
+    pushed: list[str] = field(default_factory=list)
+    """Parts held only to a stop short of their seat, then pushed home (no grasp holds them there)."""
 
 
 def load_default_cell() -> WorkcellConfig:
@@ -100,7 +103,8 @@ def auto_workcell(
         )
     config = WorkcellConfig.model_validate(cell.model_copy(update=update).model_dump())
     upward = [pid for pid, mate in mates.items() if mate.host is not None and from_below(mate.direction)]
-    return AutoCell(config, warnings, unholdable, upward)
+    pushed = [pid for pid, (_, grasps) in chosen.items() if grasps and all(g.push > 0 for g in grasps)]
+    return AutoCell(config, warnings, unholdable, upward, pushed)
 
 
 def _assign(
@@ -365,9 +369,8 @@ def _hold(
     cell: WorkcellConfig, shape: Shape, mate: Mate, *, slot: PoseSpec | None, kept: set[tuple[str, str]]
 ) -> tuple[Rest, list[Grasp], str]:
     """The rest and grasps for one part; a reason if no gripper can hold it."""
-    able, why = candidate_grippers(
-        cell, shape, shape.part.part_class in THREADED_CLASSES and mate.host is not None
-    )
+    threaded = shape.part.part_class in THREADED_CLASSES and mate.host is not None
+    able, why = candidate_grippers(cell, shape, threaded)
     if cell.mode == "assorted":
         options = [_bin_rest(shape)]
     else:
@@ -383,6 +386,8 @@ def _hold(
         if grasps and grasps[0].gripper == able[0].name:
             return rest, _new(_one_tier(grasps, cell, shape.part.part_class), kept), ""
         best = best or ((rest, grasps) if grasps else None)
+    if not threaded:  # a thread is driven to its seat, never pushed
+        best = best or pushed_grasps(shape, options, able, mate)
     if best is not None:
         return best[0], _new(_one_tier(best[1], cell, shape.part.part_class), kept), ""
     held = any(p == shape.part.id for p, _ in kept)  # the cell's own grasps hold it
@@ -434,7 +439,7 @@ def _kept_slots(assembly: Assembly, cell: WorkcellConfig) -> dict[str, tuple[str
 def _grasp_configs(chosen: dict[str, tuple[Rest, list[Grasp]]]) -> list[GraspConfig]:
     """The generated grasps as ``[[grasps]]`` entries."""
     return [
-        GraspConfig(part=g.part, gripper=g.gripper, pose=pose_spec(g.rotation, g.position))
+        GraspConfig(part=g.part, gripper=g.gripper, pose=pose_spec(g.rotation, g.position), push=g.push)
         for _, grasps in chosen.values()
         for g in grasps
     ]
@@ -446,6 +451,9 @@ def workcell_toml(config: WorkcellConfig, header: str = "") -> str:
     data = config.model_dump(mode="json", exclude_none=True)
     data["robots"] = [
         r.model_dump(mode="json", exclude_none=True, exclude_defaults=True) for r in config.robots
+    ]
+    data["grasps"] = [
+        g.model_dump(mode="json", exclude_none=True, exclude_defaults=True) for g in config.grasps
     ]
     lines = [f"# {line}".rstrip() for line in header.splitlines()]
     lines += [f"{_key(k)} = {_inline(v)}" for k, v in data.items() if not isinstance(v, (dict, list))]

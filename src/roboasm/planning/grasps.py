@@ -221,6 +221,9 @@ class Grasp:
     """How wide the built-in planner opens the fingers to pick it."""
     tip: float
     """Fingertip height above the tray top (m)."""
+    push: float = 0.0
+    """Held so, the part stops this far (m) short of its seat and is pushed home (see
+    :mod:`~roboasm.planning.pushing`); 0: held all the way in."""
 
 
 def plan_grasp(shape: Shape, rest: Rest, gripper: GripperConfig, mate: Mate) -> Grasp | str:

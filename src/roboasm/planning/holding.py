@@ -21,6 +21,7 @@ from roboasm.design.disassembly import Holdable
 from roboasm.design.model import THREADED_CLASSES, Assembly
 from roboasm.planning.grasps import Grasp, Mate, Shape, plan_grasp, shapes
 from roboasm.planning.kitting import rests
+from roboasm.planning.pushing import pushed_grasps
 from roboasm.workcell.config import GripperConfig, WorkcellConfig
 from roboasm.workcell.layout import standoff
 
@@ -71,11 +72,11 @@ def holdable_in(assembly: Assembly, folder: Path | None, cell: WorkcellConfig) -
     part order) in ``cell``: answers are remembered, the search asks the same question often."""
     geo = shapes(assembly, folder)
     ids = [p.id for p in assembly.parts]
-    memo: dict[tuple[int, tuple[float, ...], frozenset[int]], bool] = {}
+    memo: dict[tuple[int, tuple[float, ...], frozenset[int]], int] = {}
 
-    def holdable(part: int, direction: Mat, present: frozenset[int]) -> bool:
+    def holdable(part: int, direction: Mat, present: frozenset[int]) -> int:
         if from_below(direction):
-            return False
+            return 0
         key = (part, tuple(np.round(direction, 6)), present)
         if key not in memo:
             placed = [geo[ids[j]] for j in sorted(present)]
@@ -85,13 +86,20 @@ def holdable_in(assembly: Assembly, folder: Path | None, cell: WorkcellConfig) -
     return holdable
 
 
-def _can_hold(cell: WorkcellConfig, shape: Shape, direction: Mat, placed: list[Shape]) -> bool:
-    """Some tray rest and candidate gripper give a grasp clear of ``placed`` along ``direction``."""
-    able, _ = candidate_grippers(cell, shape, threaded=shape.part.part_class in THREADED_CLASSES)
-    mate = _mate(shape, direction, placed)
-    return any(
-        isinstance(plan_grasp(shape, rest, g, mate), Grasp) for rest in rests(shape, direction) for g in able
-    )
+HELD, PUSHED = 2, 1
+"""Grades of holding: to its seat; to a stop short of it, then pushed home (worse: one more motion,
+and a push the cell must have room for). 0: not held."""
+
+
+def _can_hold(cell: WorkcellConfig, shape: Shape, direction: Mat, placed: list[Shape]) -> int:
+    """How some tray rest and candidate gripper hold the part clear of ``placed`` along
+    ``direction``: :data:`HELD` to its seat, :data:`PUSHED` (no thread) to a stop short of it, 0."""
+    threaded = shape.part.part_class in THREADED_CLASSES
+    able, _ = candidate_grippers(cell, shape, threaded=threaded)
+    mate, lying = _mate(shape, direction, placed), rests(shape, direction)
+    if any(isinstance(plan_grasp(shape, rest, g, mate), Grasp) for rest in lying for g in able):
+        return HELD
+    return PUSHED if not threaded and pushed_grasps(shape, lying, able, mate) is not None else 0
 
 
 def _mate(shape: Shape, direction: Mat, placed: list[Shape]) -> Mate:

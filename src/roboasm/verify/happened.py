@@ -7,7 +7,8 @@ part came to rest) show it. Each rule fails with its own kind:
 * ``OtherPartTouched``: a part other than the subtask's was grasped or let go;
 * ``OtherRobotHandled``: a robot other than the subtask's grasped or let go of a part;
 * ``UnexpectedGrasp``: a part was grasped in a subtask other than Pick;
-* ``LetGoEarly``: a part was let go in a subtask other than Release;
+* ``LetGoEarly``: a part was let go in a subtask other than Release (or an Insert that pushes it
+  home after letting it go short of its seat);
 * ``PartDropped``: a part fell when it was let go (a Release lets go where the part rests).
 """
 
@@ -19,7 +20,7 @@ from typing import TYPE_CHECKING
 from roboasm.api.types import LogEntry
 from roboasm.behaviors import behavior
 from roboasm.failures import Failure
-from roboasm.types import Subtask
+from roboasm.types import Behavior, Subtask
 
 if TYPE_CHECKING:
     from roboasm.workcell.sim import Simulation
@@ -112,11 +113,19 @@ def _let_go(subtask: Subtask, sim: Simulation, entry: LogEntry, part: str) -> Fa
     return None
 
 
+def _pushed_on(subtask: Subtask, log: Sequence[LogEntry], entry: LogEntry, part: str) -> bool:
+    """True if, later in this Insert, the part let go at ``entry`` was pushed home by push()."""
+    return subtask.behavior == Behavior.INSERT and any(
+        e.index > entry.index and e.effects.get("seated") == part and e.effects.get("by") == "push"
+        for e in log
+    )
+
+
 def what_happened(subtask: Subtask, sim: Simulation, log: Sequence[LogEntry]) -> Failure | None:
     """None if ``log`` (the subtask's commands) handled only the subtask's part, in the right way."""
     for entry, effect, part in _handled(log):
         failure = _touch(subtask, sim, entry, effect, part)
-        if failure is None and effect == "released":
+        if failure is None and effect == "released" and not _pushed_on(subtask, log, entry, part):
             failure = _let_go(subtask, sim, entry, part)
         if failure is not None:
             return failure

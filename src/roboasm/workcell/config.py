@@ -215,6 +215,12 @@ class GraspConfig(_Strict):
     part: str
     gripper: str
     pose: PoseSpec
+    push: float = Field(
+        default=0.0,
+        ge=0,
+        description="Held so, the part stops this far (m) short of its seat, is let go and pushed home "
+        "(its fingers would be in the host at the seat); 0: inserted all the way held.",
+    )
 
 
 class MotionConfig(_Strict):

@@ -15,6 +15,7 @@ import numpy as np
 from roboasm.api.errors import NameNotFoundError, ToolError
 from roboasm.api.types import Detection, Joints, PartInfo, ToolInfo
 from roboasm.types import Pose
+from roboasm.workcell.pushing import push
 
 if TYPE_CHECKING:
     from roboasm.workcell.sim import Simulation
@@ -75,11 +76,17 @@ class _Robot:
     def return_tool(self) -> None:
         self._run("return_tool", lambda p: self._sim.return_tool(self._name, p))
 
-    def insert(self, host: str, distance: float | None = None) -> None:
+    def insert(self, host: str, distance: float | None = None, stop_short: float = 0.0) -> None:
         def run(path: list[Sequence[float]]) -> None:
-            self._sim.handler.insert(self._name, host, distance, path)
+            self._sim.handler.insert(self._name, host, distance, path, stop_short=stop_short)
 
-        self._run("insert", run, host=host, distance=distance)
+        self._run("insert", run, host=host, distance=distance, stop_short=stop_short)
+
+    def push(self, part: str, host: str) -> None:
+        def run(path: list[Sequence[float]]) -> None:
+            push(self._sim.handler, self._name, part, host, path)
+
+        self._run("push", run, part=part, host=host)
 
     def fasten(self) -> None:
         def run(path: list[Sequence[float]]) -> None:
@@ -224,6 +231,7 @@ class Facade:
                 size=_extents(*self._sim.handler.local_box[p.id]),
                 host=hosts[p.id].host if p.id in hosts else None,
                 insert_axis=hosts[p.id].direction if p.id in hosts else None,
+                push=self._sim.layout.pushes.get(p.id),
             )
             for p in a.parts
         ]

@@ -7,6 +7,7 @@
 * ``insert`` starts from the part's actual pose: beyond the lead-in tolerance (lateral offset
   or tilt against its host's joint axis) it fails; within it, the part moves along the axis.
 * ``fasten`` needs a ratcheting tool and a started thread (a nut on its bolt's axis, near the tip).
+* ``push`` (:mod:`~roboasm.workcell.pushing`) presses a let-go part home with closed fingertips.
 """
 
 from __future__ import annotations
@@ -79,7 +80,7 @@ class Handler:
 
     def open_or_close(self, robot: str, opening: float | None) -> None:
         """Set the fingers of an empty tool (``None``: fully open)."""
-        tool = self._tool(robot)
+        tool = self.tool_of(robot)
         if self.holding(tool) is not None or tool in self.sim.cell.state.gripping:
             raise ToolError(f"{tool} holds a part; use release() to let go of it")
         state = self.sim.cell.state
@@ -97,8 +98,8 @@ class Handler:
 
     def grasp(self, robot: str, part: str) -> None:
         """Close the mounted tool on ``part`` if it can hold it and it lies between the fingers."""
-        tool = self._tool(robot)
-        self._known_part(part)
+        tool = self.tool_of(robot)
+        self.known_part(part)
         if (held := self.holding(tool) or self.sim.cell.state.gripping.get(tool)) is not None:
             raise ToolError(f"{tool} already holds {held}; release it first")
         self._can_hold(tool, part)
@@ -234,7 +235,7 @@ class Handler:
 
     def release(self, robot: str) -> str | None:
         """Open the fingers; the part stays mated, rests on what is below it, or is dropped."""
-        tool = self._tool(robot)
+        tool = self.tool_of(robot)
         part = self.holding(tool)
         state = self.sim.cell.state
         spec = self.sim.layout.config.gripper(tool)
@@ -305,15 +306,23 @@ class Handler:
         return np.asarray(assembly_to_world[:3, :3] @ np.asarray(step.direction), dtype=float)
 
     def insert(
-        self, robot: str, host: str, distance: float | None, path: list[Sequence[float]], fasten: bool = False
+        self,
+        robot: str,
+        host: str,
+        distance: float | None,
+        path: list[Sequence[float]],
+        *,
+        fasten: bool = False,
+        stop_short: float = 0.0,
     ) -> None:
-        """Move the held part along the joint axis into ``host``; mate it when it arrives."""
-        tool = self._tool(robot)
+        """Move the held part along the joint axis into ``host`` (to ``stop_short`` before its seat
+        at most); mate it when it arrives."""
+        tool = self.tool_of(robot)
         part = self.holding(tool)
-        self._known_part(host)
+        self.known_part(host)
         if part is None:
             raise ToolError(f"{tool} holds nothing to insert")
-        self._design_host(part, host)
+        self.design_host(part, host)
         if fasten and not self.sim.layout.config.gripper(tool).ratcheting:
             raise FastenError(f"{tool} cannot run a nut down a thread; mount a ratcheting gripper")
         m = self.mate(part, host)
@@ -324,6 +333,7 @@ class Handler:
             self._started(tool, part, host, m)
         # pushed, a threaded part goes no further than where its thread starts
         reach = m.remaining if fasten or not self.threaded(part) else max(0.0, m.remaining - THREAD_START)
+        reach = max(0.0, reach - max(0.0, stop_short))
         travel = reach if distance is None else max(0.0, min(distance, reach))
         tcp = self.sim.cell.tcp(tool).copy()
         tcp[:3, 3] += travel * m.axis
@@ -340,7 +350,7 @@ class Handler:
         info = self.sim.layout.assembly.part(part)
         return step is not None and step.host is not None and info.part_class in THREADED_CLASSES
 
-    def _design_host(self, part: str, host: str) -> None:
+    def design_host(self, part: str, host: str) -> None:
         """HostError unless ``host`` is the part's host in the assembly sequence."""
         step = self.step.get(part)
         want = step.host if step is not None else None
@@ -407,13 +417,15 @@ class Handler:
         )
 
     # --- helpers ----------------------------------------------------------------------------
-    def _tool(self, robot: str) -> str:
+    def tool_of(self, robot: str) -> str:
+        """The tool mounted on ``robot``; ToolError if none is."""
         tool = self.sim.mounted(robot)
         if tool is None:
             raise ToolError(f"{robot} has no tool mounted; pick_tool() first")
         return tool
 
-    def _known_part(self, part: str) -> None:
+    def known_part(self, part: str) -> None:
+        """NameNotFoundError (listing the parts) unless ``part`` is one of the cell's."""
         if part not in self.sim.cell.state.parts:
             raise NameNotFoundError("part", part, list(self.sim.cell.state.parts))
 

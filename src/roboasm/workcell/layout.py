@@ -9,7 +9,7 @@ slots are relative to the tray's top surface, the base part's pose relative to t
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from random import Random
 from typing import Any
@@ -44,6 +44,10 @@ class Layout:
     part_start: dict[str, Pose]
     part_mate: dict[str, Pose]
     grasps: dict[tuple[str, str], Pose]
+    pushes: dict[str, float] = field(default_factory=dict)
+    """Parts pushed home, each with how far short of its seat its grasp lets go (m)."""
+    pushers: dict[str, str] = field(default_factory=dict)
+    """Parts pushed home, each with the gripper of its pushed grasp (the one that pushes it)."""
 
     def frame(self, name: str) -> Pose:
         """A named frame (``slot:<part>``, ``mate:<part>``, ``approach:<part>``, ``rack:<tool>``,
@@ -143,6 +147,8 @@ def load_layout(design: Path) -> Layout:
         else _tray_slots(config, assembly, tray_top, where),
         part_mate=_mates(assembly, vise_top.compose(vise.base_part_pose.pose())),
         grasps=_grasps(config, assembly, where),
+        pushes=_pushes(config, assembly, where),
+        pushers=_pushers(config, assembly, where),
     )
 
 
@@ -243,6 +249,22 @@ def _grasps(config: WorkcellConfig, assembly: Assembly, where: str) -> dict[tupl
     for g in config.grasps:
         for pid in matching_parts(assembly, g.part, f"{where}: grasps"):
             out[(pid, g.gripper)] = g.pose.pose(frame=f"part:{pid}")
+    return out
+
+
+def _pushes(config: WorkcellConfig, assembly: Assembly, where: str) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for g in config.grasps:
+        for pid in matching_parts(assembly, g.part, f"{where}: grasps") if g.push > 0 else []:
+            out[pid] = max(out.get(pid, 0.0), g.push)
+    return out
+
+
+def _pushers(config: WorkcellConfig, assembly: Assembly, where: str) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for g in config.grasps:
+        for pid in matching_parts(assembly, g.part, f"{where}: grasps") if g.push > 0 else []:
+            out.setdefault(pid, g.gripper)
     return out
 
 

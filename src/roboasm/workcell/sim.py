@@ -22,6 +22,7 @@ from roboasm.workcell import motion
 from roboasm.workcell.cell import Cell
 from roboasm.workcell.handling import Handler
 from roboasm.workcell.layout import Layout
+from roboasm.workcell.pushing import push_frame
 from roboasm.workcell.state import CellState, ToolPlace
 from roboasm.workcell.transit import at_target, target_hit, transit
 from roboasm.workcell.vision import Vision
@@ -112,13 +113,16 @@ class Simulation:
         return self.frame(pose.frame).matrix() @ pose.matrix()
 
     def frame(self, name: str) -> Pose:
-        """A named frame: the layout's, ``approach:<part>``, ``home:<robot>`` and ``tcp:<robot>``."""
+        """A named frame: the layout's, ``approach:<part>``, ``push:<part>``, ``home:<robot>`` and
+        ``tcp:<robot>``."""
         kind, _, ref = name.partition(":")
         if kind == "slot" and self.layout.config.mode == "assorted":
             raise DetectionError(
                 f"in assorted mode the poses of parts in the bin are unknown; "
                 f"find {ref} with a camera: workcell.camera(name).detect({ref!r})"
             )
+        if kind == "push" and ref in self.handler.step:
+            return Pose.from_matrix(push_frame(self.handler, ref))
         if kind in ("home", "tcp") and ref in self.arms:
             q = self.layout.config.robots[[r.name for r in self.layout.config.robots].index(ref)].home
             m = self.cell.flange(ref, q if kind == "home" else None) @ self.flange_to_tcp(ref)

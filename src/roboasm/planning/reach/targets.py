@@ -90,6 +90,10 @@ class Targets:
         above[2, 3] += CLEARANCE
         mate = self.layout.part_mate[part].matrix() @ grasp
         approach = self.sim.frame(f"approach:{part}").matrix() @ grasp
+        push = self.layout.pushes.get(part, 0.0)
+        if push > 0:  # held, a part pushed home goes no farther than this short of its seat
+            inward = mate[:3, 3] - approach[:3, 3]
+            mate[:3, 3] -= push * inward / max(float(np.linalg.norm(inward)), 1e-9)
         base = part == self.layout.assembly.base_part
         mate_kind: Kind = "vise" if base else "mate"
         mate_name = "vise" if base else f"mate:{part}"
