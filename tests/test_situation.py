@@ -35,6 +35,21 @@ def test_tools_parts_and_last_subtasks_follow_the_plan() -> None:
     assert (after.holding, after.last) == (None, plan[release])
 
 
+def test_a_part_pushed_home_is_let_go_by_its_insert() -> None:
+    """A part pushed home has no Release: after its Insert the robot holds nothing; another part's
+    Insert keeps it held."""
+    facts = build_facts(load_layout(TRUCK))
+    plan = decompose(facts)
+    insert = next(k for k, s in enumerate(plan) if s.behavior is Behavior.INSERT)
+    step = plan[insert]
+    held = {r.robot: r for r in situation(facts, plan[: insert + 1])}[str(step.robot)]
+    assert held.holding is not None and str(step.part) in held.holding
+    parts = [p.model_copy(update={"push": 0.01}) if p.id == step.part else p for p in facts.parts]
+    pushed = facts.model_copy(update={"parts": parts})
+    after = {r.robot: r for r in situation(pushed, plan[: insert + 1])}[str(step.robot)]
+    assert after.holding is None and after.last == step
+
+
 def test_the_task_prompt_says_it() -> None:
     facts = build_facts(load_layout(TRUCK))
     plan = decompose(facts)

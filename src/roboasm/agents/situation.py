@@ -3,8 +3,9 @@
 A Script Generation Agent writes one subtask's script, often before the earlier ones have run (with
 ``--parallel`` every reply is requested ahead), so what it is told comes from the plan, not from the
 simulation: the tool each robot has mounted (its last ChangeTool, else the tool it starts with), the
-part it holds (picked and not yet released), and the last subtask it did (where that subtask left
-it). Every earlier subtask is verified before the script runs, so the plan's account is the truth.
+part it holds (picked and not yet released, nor pushed home by its Insert), and the last subtask it
+did (where that subtask left it). Every earlier subtask is verified before the script runs, so the
+plan's account is the truth.
 """
 
 from __future__ import annotations
@@ -33,7 +34,9 @@ class RobotSituation:
 
 def situation(facts: CellFacts, before: Sequence[Subtask]) -> list[RobotSituation]:
     """Every robot after the subtasks ``before`` (in plan order) all ran as planned."""
-    out = [_robot(name, mounted, before) for name, mounted in ((r.name, r.mounted) for r in facts.robots)]
+    pushed = frozenset(p.id for p in facts.parts if p.push is not None)
+    pairs = ((r.name, r.mounted) for r in facts.robots)
+    out = [_robot(name, mounted, before, pushed) for name, mounted in pairs]
     return [r if r.holding is None else replace(r, holding=_named(facts, r.holding)) for r in out]
 
 
@@ -42,7 +45,9 @@ def _named(facts: CellFacts, part: str) -> str:
     return f"{known[part]} ({part})" if known.get(part) else part
 
 
-def _robot(name: str, tool: str | None, before: Sequence[Subtask]) -> RobotSituation:
+def _robot(name: str, tool: str | None, before: Sequence[Subtask], pushed: frozenset[str]) -> RobotSituation:
+    """``name`` after ``before``: its last ChangeTool's tool, the part its last Pick took unless a
+    Release (or, for a part ``pushed`` home, its Insert) let go of it since, its last subtask."""
     holding: str | None = None
     last: Subtask | None = None
     for step in (s for s in before if s.robot == name):
@@ -51,6 +56,6 @@ def _robot(name: str, tool: str | None, before: Sequence[Subtask]) -> RobotSitua
             tool = step.tool
         elif behavior(step.behavior).grasps:
             holding = step.part
-        elif behavior(step.behavior).lets_go:
+        elif behavior(step.behavior).lets_go or (step.behavior is Behavior.INSERT and step.part in pushed):
             holding = None
     return RobotSituation(name, tool, holding, last)

@@ -96,7 +96,8 @@ class Gripper(Protocol):
         A part seated at its mate pose stays there (it is mated to its host); any other part rests
         on what is within 3 mm below it (the tray, the vise, the table, another part) and otherwise
         falls straight down and is recorded as dropped (which fails the subtask). A part half-way
-        into its host is not seated: it falls.
+        into its host is not seated: it rests where the host holds it up (on its axis in a bore,
+        as a part pushed home is let go short of its seat) or falls.
         """
         ...
 
@@ -198,9 +199,9 @@ class Robot(Protocol):
         """Push ``part``, let go on its axis in ``host``, home with the closed fingertips.
 
         Needs empty fingers closed (``close()``; a bit has none) and the TCP behind the part's
-        trailing end on its centre line, TCP z along the insertion axis (within 1.0 mm and 2.0
-        degrees): where the TCP stood holding it, backed away along its own z. The tips move
-        straight onto that end, then on with the part to its mate pose; InsertionError if either is
+        trailing end, TCP z along the insertion axis (within 2.0 degrees), the end's centre on the
+        closed fingers' tips: ``move_to(frame("push:<part>"))`` puts it there. The tips move
+        straight onto that end, then on with the part to its mate pose; InsertionError if the TCP is
         not so (nothing moves), CollisionError if the way is not free.
         """
         ...
