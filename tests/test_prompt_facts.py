@@ -318,3 +318,13 @@ def test_each_parts_bores_are_given_as_the_design_has_them(layout: Layout, sga: 
         said = sorted(float(v) for v in match.group(1).split(", "))
         want = sorted({round(h.diameter * 1e3, 1) for h in layout.assembly.holes if h.part == part.id})
         assert said == pytest.approx(want, abs=0.051)
+
+
+def test_a_script_reads_each_parts_box_centre_as_the_prompt_gives_it(
+    facts: CellFacts, sim: Simulation
+) -> None:
+    """The facts say "box centre at ... in its frame"; PartInfo carries the same numbers, so a script
+    need not copy them from the prompt (some of the truck's parts have their CAD origin off their middle)."""
+    infos = {p.id: p for p in sim.workcell.parts()}
+    assert {p.id: p.centre for p in facts.parts} == {pid: infos[pid].centre for pid in infos}
+    assert any(math.dist(p.centre, (0.0, 0.0, 0.0)) > 0.01 for p in infos.values())

@@ -29,6 +29,10 @@ class PartInfo(_Frozen):
     part_class: str
     mass: float = Field(description="kg")
     size: tuple[float, float, float] = Field(description="Bounding-box extents (m) in the part frame.")
+    centre: tuple[float, float, float] = Field(
+        default=(0.0, 0.0, 0.0),
+        description="Bounding-box centre (m) in the part frame (the CAD origin need not be its middle).",
+    )
     host: PartId | None = Field(default=None, description="Part it goes onto or into.")
     insert_axis: tuple[float, float, float] | None = Field(
         default=None,

@@ -229,6 +229,7 @@ class Facade:
                 part_class=p.part_class,
                 mass=p.mass,
                 size=_extents(*self._sim.handler.local_box[p.id]),
+                centre=_middle(*self._sim.handler.local_box[p.id]),
                 host=hosts[p.id].host if p.id in hosts else None,
                 insert_axis=hosts[p.id].direction if p.id in hosts else None,
                 push=self._sim.layout.pushes.get(p.id),
@@ -259,6 +260,15 @@ class Facade:
         if (part, tool) not in grasps:
             raise NameNotFoundError("grasp", f"{part} with {tool}", [f"{p} with {t}" for p, t in grasps])
         return grasps[(part, tool)]
+
+
+def _middle(lo: Any, hi: Any) -> tuple[float, float, float]:
+    """Box centre in the part's own frame, rounded to 0.1 mm."""
+    return (
+        round(float(lo[0] + hi[0]) / 2, 4),
+        round(float(lo[1] + hi[1]) / 2, 4),
+        round(float(lo[2] + hi[2]) / 2, 4),
+    )
 
 
 def _extents(lo: Any, hi: Any) -> tuple[float, float, float]:
