@@ -388,3 +388,28 @@ def test_top_level_array_is_not_an_assembly(tmp_path: Path) -> None:
     path = tmp_path / "list.json"
     path.write_text("[1, 2, 3]", encoding="utf-8")
     assert "not a Fusion 360 Gallery assembly JSON" in _error(path)
+
+
+def test_occurrence_properties_stand_in_for_a_body_that_has_none(tmp_path: Path, valid: RawAssembly) -> None:
+    """Real exports (the Gallery's belt clamp) carry ``physical_properties`` on each occurrence
+    only: volume cm^3, centre of mass in the root frame, density kg/cm^3, mass kg. With the link
+    body's own removed, both links read as before from their occurrences' (each placed its own
+    way), with no "estimated" warning; with the density gone too, it follows from mass / volume."""
+
+    def bare(data: dict[str, Any]) -> None:
+        del data["bodies"]["body-link-0000"]["physical_properties"]
+
+    def massed(data: dict[str, Any]) -> None:
+        bare(data)
+        for occ in ("occ-link-0001", "occ-link-0002"):
+            del data["occurrences"][occ]["physical_properties"]["density"]
+
+    for edit in (bare, massed):
+        read = read_fusion(_write(tmp_path, edit))
+        for path in (LINK1, LINK2):
+            got, want = _part(read, path), _part(valid, path)
+            assert got.geometry is not None and want.geometry is not None
+            np.testing.assert_allclose(got.geometry.center_of_mass, want.geometry.center_of_mass, atol=1e-12)
+            assert got.geometry.volume == pytest.approx(want.geometry.volume, rel=1e-12)
+            assert got.density == pytest.approx(7850.0)
+        assert not any("Link" in w and "estimated" in w for w in read.warnings), read.warnings

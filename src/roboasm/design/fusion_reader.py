@@ -9,6 +9,9 @@ parser ``tools/assembly_graph/assembly_graph.py``). Every key is treated as opti
   4x4) places it in its *parent occurrence*; placements compose down ``tree`` as parent @ child.
 * Body data (``physical_properties``, ``bounding_box``, the ``<uuid>.obj`` mesh) belongs to a body
   uuid shared by every occurrence, so it is in the component frame and is moved by the placement.
+  Real exports often carry ``physical_properties`` on the *occurrence* only (its centre of mass in
+  the root frame, volume cm^3, density kg/cm^3, mass kg): they stand in for a body that has none,
+  where the occurrence has that one body and no sub-occurrences (else they are the sum of more).
 * Joints, as-built joints, contacts and holes: :mod:`roboasm.design.fusion_relations`, given the reader.
 """
 
@@ -203,7 +206,11 @@ class _Reader:
                 name, product = _with_body(name, body_name), _with_body(product, body_name)
             suffixed = len(body_ids) > 1 or split  # else the occurrence's (reserved) path
             part_path = self.unique(f"{path}/{body_name}") if suffixed else path
-            geometry, material, density = self.geometry(body, body_id, placement, part_path)
+            # an occurrence's own properties are its one body's when it has no sub-occurrences
+            single = occ_id is not None and len(body_ids) == 1 and not split
+            own = self.occurrence_props(occ_id) if occ_id is not None and single else {}
+            okey = f"occurrences.{occ_id}.physical_properties"
+            geometry, material, density = self.geometry(body, body_id, placement, part_path, (own, okey))
             part = RawPart(name, product, part_path, parent, placement, None, geometry, material, density)
             self.parts.append(part)
             self.by_body.setdefault(body_id, []).append(part)
@@ -212,12 +219,24 @@ class _Reader:
                 self.first.setdefault(occ_id, part_path)
 
     def geometry(
-        self, body: dict[str, Any], body_id: str, placement: _Vec, path: str
+        self,
+        body: dict[str, Any],
+        body_id: str,
+        placement: _Vec,
+        path: str,
+        occurrence: tuple[dict[str, Any], str],
     ) -> tuple[RawGeometry, str | None, float | None]:
-        """Root-frame mass properties (m, m^3), material name and density (kg/m^3) of a body."""
+        """Root-frame mass properties (m, m^3), material name and density (kg/m^3) of a body;
+        ``occurrence``: its occurrence's ``physical_properties`` and their key (real exports often
+        carry them there only, the centre of mass in the root frame), used where the body's own say
+        nothing."""
         key = f"bodies.{body_id}"
         props = self.obj(body.get("physical_properties"), f"{key}.physical_properties")
         volume, com, box = self.json_props(body, props, key)
+        own, okey = occurrence
+        if own and (volume is None or com is None):
+            volume, com, box = _merge((volume, com, box), self.own_props(own, placement, okey))
+            props = own | props  # its density and mass too, where the body has none
         if volume is None or com is None or box is None:
             volume, com, box = _merge((volume, com, box), self.mesh_props(body, body_id))
         found = {"volume": volume, "centre of mass": com, "bbox": box}
@@ -235,9 +254,11 @@ class _Reader:
         material = body.get("material")
         if not isinstance(material, str):
             material = self.obj(material, f"{key}.material").get("name")
-        density = props.get("density")
+        density, mass, volume = props.get("density"), props.get("mass"), props.get("volume")
         if density is not None:
             density = self.num(density, f"{key}.physical_properties.density") / self.scale**3
+        elif mass is not None and volume is not None and self.num(volume, f"{key}.volume") > 0:
+            density = self.num(mass, f"{key}.mass") / (abs(self.num(volume, f"{key}.volume")) * self.scale**3)
         return _text(material), density
 
     def json_props(self, body: dict[str, Any], props: dict[str, Any], key: str) -> _Props:
@@ -250,6 +271,24 @@ class _Reader:
             None if com is None else self.vec(com, f"{pkey}.center_of_mass", self.scale),
             None if box is None else self.box(box, f"{key}.bounding_box"),
         )
+
+    def occurrence_props(self, occ_id: str) -> dict[str, Any]:
+        """An occurrence's ``physical_properties`` ({} if it has none)."""
+        key = f"occurrences.{occ_id}.physical_properties"
+        return self.obj(self.occurrence(occ_id, "occurrences").get("physical_properties"), key)
+
+    def own_props(self, own: dict[str, Any], placement: _Vec, key: str) -> _Props:
+        """Volume (m^3) and centre of mass (m, body frame) from an occurrence's properties, whose
+        centre of mass is in the root frame (as the Fusion API gives an occurrence's)."""
+        volume, com = own.get("volume"), own.get("center_of_mass")
+        root = (
+            None
+            if com is None
+            else self.vec(com, "occurrence physical_properties.center_of_mass", self.scale)
+        )
+        body = None if root is None else (np.linalg.inv(placement) @ np.append(root, 1.0))[:3]
+        size = None if volume is None else abs(self.num(volume, f"{key}.volume"))
+        return (None if size is None else size * self.scale**3, body, None)
 
     def box(self, value: Any, key: str) -> _Box:
         """A Fusion BoundingBox3D {min_point, max_point} in metres."""
