@@ -413,3 +413,19 @@ def test_occurrence_properties_stand_in_for_a_body_that_has_none(tmp_path: Path,
             assert got.geometry.volume == pytest.approx(want.geometry.volume, rel=1e-12)
             assert got.density == pytest.approx(7850.0)
         assert not any("Link" in w and "estimated" in w for w in read.warnings), read.warnings
+
+
+def test_a_joint_side_with_neither_occurrence_nor_entity_is_its_parent_components_body(
+    tmp_path: Path,
+) -> None:
+    """Real files may give a joint to the root component only ``occurrence_one`` and, for side two,
+    no entity at all: the side is then the root component's body (``parent_component``), where it
+    was skipped as "not between two visible parts"."""
+
+    def no_entity(data: dict[str, Any]) -> None:
+        del data["joints"]["joint-rigid-0001"]["geometry_or_origin_two"]["entity_one"]
+
+    read = read_fusion(_write(tmp_path, no_entity))
+    rigid = next(j for j in read.joints if j.name == "Rigid1")
+    assert (rigid.a, rigid.b) == (LINK1, BASE)
+    assert not any("Rigid1" in w for w in read.warnings), read.warnings

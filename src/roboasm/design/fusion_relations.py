@@ -117,7 +117,8 @@ def _side(reader: ReaderLike, joint: dict[str, Any], n: str, key: str) -> str | 
     """Part of side ``n``: the entity's body in ``occurrence_<n>``, else its first part."""
     occ, entity = joint.get(f"occurrence_{n}"), _side_entity(reader, joint, n, key)
     if occ is None:
-        return _entity_part(reader, entity, f"{key}.geometry_or_origin_{n}.entity_one")
+        part = _entity_part(reader, entity, f"{key}.geometry_or_origin_{n}.entity_one")
+        return part if part is not None or entity.get("body") else _parent_part(reader, joint, key)
     reader.occurrence(occ, f"{key}.occurrence_{n}")
     body = entity.get("body")
     for holder in (entity.get("occurrence"), occ):
@@ -235,6 +236,24 @@ def _entity_part(reader: ReaderLike, entity: dict[str, Any], key: str) -> str | 
     if not isinstance(body, str) or (reader.bodies and body not in reader.bodies):
         raise reader.fail(f"{key}.body refers to unknown body {body!r}", valid_names(reader.bodies))
     return reader.index.get((occ, body))
+
+
+def _parent_part(reader: ReaderLike, joint: dict[str, Any], key: str) -> str | None:
+    """A side with neither occurrence nor entity (the Fusion API's ``occurrenceTwo`` is null for a
+    joint to the root component): the first visible body of ``parent_component``, the root's where
+    it names the root, else that of the one occurrence of that component; None if there is none."""
+    comp = joint.get("parent_component")
+    root = reader.obj(reader.data.get("root"), "root")
+    if comp is None or comp == root.get("component"):
+        bodies = root.get("bodies")
+        ids = list(bodies) if isinstance(bodies, (dict, list)) else []
+        return next((reader.index[(None, b)] for b in ids if (None, b) in reader.index), None)
+    occurrences = reader.obj(reader.data.get("occurrences"), "occurrences")
+    owners = [o for o, v in occurrences.items() if isinstance(v, dict) and v.get("component") == comp]
+    if len(owners) != 1:
+        reader.warnings.append(f"{key}.parent_component {comp!r}: {len(owners)} occurrences, not one")
+        return None
+    return reader.first.get(owners[0])
 
 
 def _apply(m: _Vec, point: _Vec) -> _Vec:
