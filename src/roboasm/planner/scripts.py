@@ -77,9 +77,8 @@ def _retreat(facts: CellFacts, part: str | None) -> float:
     fingers' length and :data:`TIP_CLEARANCE`, no farther in a straight line (beyond, ``home()``
     finds its way; a longer straight retreat folds an arm that reached in sideways near its base)."""
     held = next((p for p in facts.parts if p.id == part), None)
-    longest = max(t.finger_length for t in facts.tools)
-    fingers = choose_tool(facts, held).finger_length if held is not None else longest
-    return round(fingers + TIP_CLEARANCE, 4)
+    tools = [choose_tool(facts, held)] if held is not None else facts.tools  # unknown: the longest
+    return round(max(t.finger_length for t in tools) + TIP_CLEARANCE, 4)
 
 
 def _camera(facts: CellFacts, robot: str | None) -> str | None:

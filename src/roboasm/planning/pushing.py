@@ -25,8 +25,9 @@ __all__ = ["PUSH_STEP", "pushed_grasps", "short_of"]
 Mat = NDArray[np.float64]
 
 PUSH_STEP = 0.002
-"""Stop-short distances tried (m): a tenth of the narrowest finger pad of the default rack (20 mm),
-fine enough that the grasp found is within a step of the shallowest one."""
+"""Stop-short distances are tried this far apart (m): a sixth of the narrowest pad of the default
+rack's outside grippers (the small gripper's 12 mm fingers), so the stop found is within 2 mm of the
+shallowest one the fingers allow."""
 
 
 def short_of(mate: Mate, push: float) -> Mate:

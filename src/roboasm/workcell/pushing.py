@@ -31,8 +31,9 @@ __all__ = ["PUSH_GAP", "PUSH_OPEN", "push", "push_frame"]
 Mat = NDArray[np.float64]
 
 PUSH_OPEN = 0.002
-"""Fingers open at most this much (m) count as closed for a push: a gripper's release room, the
-most a closed pair may stand apart and still press as one pad."""
+"""Fingers open at most this much in all (m) count as closed for a push: a gap narrower than any
+finger of the default rack's finger grippers is thick (2.5 mm at the thinnest), so the pair presses
+as one pad."""
 PUSH_GAP = 0.005
 """How far behind a part's trailing end (m) its ``push:<part>`` frame stands the fingertips: clear of
 it when the arm gets there, a straight 5 mm for ``push()`` to close."""
