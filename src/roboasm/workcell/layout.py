@@ -135,6 +135,7 @@ def load_layout(design: Path) -> Layout:
     tray_top = None
     if config.tray is not None:
         tray_top = _world(config.tray.pose.pose().compose(Pose(position=(0.0, 0.0, config.tray.size[2]))))
+    pushes, pushers = _pushed(config, assembly, where)
     return Layout(
         config=config,
         assembly=assembly,
@@ -147,8 +148,8 @@ def load_layout(design: Path) -> Layout:
         else _tray_slots(config, assembly, tray_top, where),
         part_mate=_mates(assembly, vise_top.compose(vise.base_part_pose.pose())),
         grasps=_grasps(config, assembly, where),
-        pushes=_pushes(config, assembly, where),
-        pushers=_pushers(config, assembly, where),
+        pushes=pushes,
+        pushers=pushers,
     )
 
 
@@ -252,20 +253,18 @@ def _grasps(config: WorkcellConfig, assembly: Assembly, where: str) -> dict[tupl
     return out
 
 
-def _pushes(config: WorkcellConfig, assembly: Assembly, where: str) -> dict[str, float]:
-    out: dict[str, float] = {}
+def _pushed(
+    config: WorkcellConfig, assembly: Assembly, where: str
+) -> tuple[dict[str, float], dict[str, str]]:
+    """Parts pushed home: how far short of its seat each one's grasp lets go (the most any does),
+    and the gripper of its first such grasp (the one that pushes it)."""
+    pushes: dict[str, float] = {}
+    pushers: dict[str, str] = {}
     for g in config.grasps:
         for pid in matching_parts(assembly, g.part, f"{where}: grasps") if g.push > 0 else []:
-            out[pid] = max(out.get(pid, 0.0), g.push)
-    return out
-
-
-def _pushers(config: WorkcellConfig, assembly: Assembly, where: str) -> dict[str, str]:
-    out: dict[str, str] = {}
-    for g in config.grasps:
-        for pid in matching_parts(assembly, g.part, f"{where}: grasps") if g.push > 0 else []:
-            out.setdefault(pid, g.gripper)
-    return out
+            pushes[pid] = max(pushes.get(pid, 0.0), g.push)
+            pushers.setdefault(pid, g.gripper)
+    return pushes, pushers
 
 
 def standoff(part: Box, host: Box | None, direction: NDArray[np.float64]) -> float:

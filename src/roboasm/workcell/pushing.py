@@ -103,14 +103,12 @@ def _can_push(h: Handler, tool: str) -> None:
         raise ToolError(f"the fingers of {tool} are open; close() them to push with their tips")
 
 
-def push_frame(h: Handler, part: str) -> Mat:
-    """The TCP pose (world) to push ``part`` from: :data:`PUSH_GAP` behind its trailing end, TCP z
-    along its insertion axis, TCP x level. For a part going in sideways, TCP y points up and the
-    pad of the tool that pushes it (its grasp's) stands over the end's centre by all but
-    :data:`PUSH_COVER`: below a sideways part is what it sits on or in, so the pad stays above."""
-    host = h.step[part].host if part in h.step else None
-    if host is None:
-        raise InsertionError.because(part, "", "it has no host to be pushed into")
+def push_frame(h: Handler, part: str, host: str) -> Mat:
+    """The TCP pose (world) to push ``part`` into ``host`` from: :data:`PUSH_GAP` behind its
+    trailing end, TCP z along its insertion axis, TCP x level. For a part going in sideways, TCP y
+    points up and the pad of the tool that pushes it (its grasp's) stands over the end's centre by
+    all but :data:`PUSH_COVER`: below a sideways part is what it sits on or in, so the pad stays
+    above."""
     m = h.mate(part, host)
     z = m.axis
     x = np.cross((0.0, 0.0, 1.0), z)

@@ -121,8 +121,9 @@ class Simulation:
                 f"in assorted mode the poses of parts in the bin are unknown; "
                 f"find {ref} with a camera: workcell.camera(name).detect({ref!r})"
             )
-        if kind == "push" and ref in self.handler.step:
-            return Pose.from_matrix(push_frame(self.handler, ref))
+        host = self.handler.step[ref].host if kind == "push" and ref in self.handler.step else None
+        if host is not None:  # push:<part> for a part that goes into a host; else unknown, as any
+            return Pose.from_matrix(push_frame(self.handler, ref, host))
         if kind in ("home", "tcp") and ref in self.arms:
             q = self.layout.config.robots[[r.name for r in self.layout.config.robots].index(ref)].home
             m = self.cell.flange(ref, q if kind == "home" else None) @ self.flange_to_tcp(ref)
