@@ -3,11 +3,13 @@
 Every write is its own committed transaction, so a run killed at any point (``kill -9`` included)
 keeps every attempt and every verified subtask up to that moment; ``roboasm resume`` reads it back.
 Tables: ``meta`` (settings, status, plan, initial state), ``steps`` (one row per subtask: status,
-verified script, motion log, the cell state it left) and ``attempts`` (one row per judged reply).
+verified script, motion log, the cell state it left), ``attempts`` (one row per judged reply) and
+``texts`` (each distinct message an attempt sent, once).
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import sqlite3
 from collections.abc import Sequence
@@ -19,6 +21,7 @@ from pydantic import TypeAdapter
 
 from roboasm.api.types import LogEntry
 from roboasm.errors import InputError
+from roboasm.llm.base import Message
 from roboasm.records import AttemptRecord, RunRecord, StepRecord
 from roboasm.types import Subtask
 
@@ -36,13 +39,19 @@ CREATE TABLE IF NOT EXISTS steps (
     status TEXT NOT NULL, script TEXT, log TEXT, state_after TEXT, replaced INTEGER NOT NULL DEFAULT 0
 );
 CREATE TABLE IF NOT EXISTS attempts (
-    n INTEGER PRIMARY KEY AUTOINCREMENT, step TEXT NOT NULL, record TEXT NOT NULL
+    n INTEGER PRIMARY KEY AUTOINCREMENT, step TEXT NOT NULL, record TEXT NOT NULL, messages TEXT
 );
 CREATE INDEX IF NOT EXISTS attempts_by_step ON attempts (step);
+CREATE TABLE IF NOT EXISTS texts (hash TEXT PRIMARY KEY, content TEXT NOT NULL);
 """
 """The attempts are counted per step before each subtask: without the index every count read the
 whole table, prompts and all (a 100-part run: 452 counts, 1.9 s, growing with the square of the
-parts); a run stored before the index gets it when opened."""
+parts); a run stored before the index gets it when opened.
+
+An attempt's ``messages`` column lists ``[role, hash]`` pairs into ``texts``: every attempt sends
+the assembly information and the API reference again, so storing them per attempt grew with parts
+x attempts (a 100-part run: 190 kB an attempt, a 150 MB database). A run stored before keeps its
+messages inside ``record`` (``messages`` NULL), and reads back the same."""
 
 
 def now() -> str:
@@ -58,6 +67,7 @@ class RunStore:
         self._db = sqlite3.connect(folder / DB_NAME, isolation_level=None, check_same_thread=False)
         self._db.execute("PRAGMA journal_mode=WAL")
         self._db.execute("PRAGMA synchronous=NORMAL")
+        _migrate(self._db)
         self._db.executescript(_SCHEMA)
 
     @classmethod
@@ -108,10 +118,18 @@ class RunStore:
                 self._db.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, json.dumps(value)))
 
     def add_attempt(self, record: AttemptRecord) -> None:
-        """One judged reply."""
+        """One judged reply; each distinct message text it sent is stored once for the whole run."""
+        pairs = [[m.role, self._text(m.content)] for m in record.messages]
+        body = record.model_copy(update={"messages": []}).model_dump_json()
         self._db.execute(
-            "INSERT INTO attempts (step, record) VALUES (?, ?)", (record.step, record.model_dump_json())
+            "INSERT INTO attempts (step, record, messages) VALUES (?, ?, ?)",
+            (record.step, body, json.dumps(pairs)),
         )
+
+    def _text(self, content: str) -> str:
+        key = hashlib.sha256(content.encode()).hexdigest()
+        self._db.execute("INSERT OR IGNORE INTO texts VALUES (?, ?)", (key, content))
+        return key
 
     def verify(
         self, position: int, script: str, log: Sequence[LogEntry], state: str, *, replaced: bool = False
@@ -144,9 +162,10 @@ class RunStore:
     def load(self) -> RunRecord:
         """The whole run as stored."""
         meta = {k: json.loads(v) for k, v in self._db.execute("SELECT key, value FROM meta")}
+        texts = dict(self._db.execute("SELECT hash, content FROM texts").fetchall())
         attempts: dict[str, list[AttemptRecord]] = {}
-        for step, text in self._db.execute("SELECT step, record FROM attempts ORDER BY n"):
-            attempts.setdefault(step, []).append(AttemptRecord.model_validate_json(text))
+        for step, text, pairs in self._db.execute("SELECT step, record, messages FROM attempts ORDER BY n"):
+            attempts.setdefault(step, []).append(_attempt(text, pairs, texts))
         steps = [_step(row, attempts) for row in self._db.execute("SELECT * FROM steps ORDER BY position")]
         known = set(RunRecord.model_fields) - {"plan", "steps"}
         return RunRecord(
@@ -154,6 +173,21 @@ class RunStore:
             plan=[s.subtask for s in steps],
             steps=steps,
         )
+
+
+def _migrate(db: sqlite3.Connection) -> None:
+    """Give a run stored before the ``messages`` column that column (its rows keep NULL)."""
+    columns = {row[1] for row in db.execute("PRAGMA table_info(attempts)")}
+    if columns and "messages" not in columns:
+        db.execute("ALTER TABLE attempts ADD COLUMN messages TEXT")
+
+
+def _attempt(text: str, pairs: str | None, texts: dict[str, str]) -> AttemptRecord:
+    record = AttemptRecord.model_validate_json(text)
+    if pairs is None:
+        return record
+    messages = [Message(role=role, content=texts[key]) for role, key in json.loads(pairs)]
+    return record.model_copy(update={"messages": messages})
 
 
 def _step(row: tuple[Any, ...], attempts: dict[str, list[AttemptRecord]]) -> StepRecord:
