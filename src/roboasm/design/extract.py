@@ -121,6 +121,7 @@ class _Builder(RelationsMixin):
         self.index = PartIndex(self.ids, [p.name for p in raw.parts], [p.path for p in raw.parts])
         self.warnings = list(raw.warnings)
         self.descriptions = self._descriptions()
+        self.cylinders = None
 
     def build(self) -> ExtractResult:
         raw = self.raw
@@ -131,6 +132,7 @@ class _Builder(RelationsMixin):
         to_asm: NDArray[np.float64] = turn @ np.asarray(np.linalg.inv(raw.parts[base].placement), dtype=float)
         self.to_asm = to_asm
         shapes = self._placed_shapes(to_asm)
+        self.cylinders = self._placed_cylinders(to_asm)
         props = self._props(to_asm, shapes)
         contacts = self._contacts(shapes)
         fits = self._fits(shapes, contacts)
@@ -191,6 +193,13 @@ class _Builder(RelationsMixin):
         if any(p.shape is None for p in self.raw.parts):
             return None
         return [place(p.shape, _mm(to_asm @ p.placement)) for p in self.raw.parts]
+
+    def _placed_cylinders(self, to_asm: NDArray[np.float64]) -> list[list[Any] | None] | None:
+        from roboasm.design.mesh_solids import placed_cylinders
+
+        if all(p.cylinders is None for p in self.raw.parts):
+            return None
+        return [placed_cylinders(p.cylinders, _mm(to_asm @ p.placement)) for p in self.raw.parts]
 
     def _props(self, to_asm: NDArray[np.float64], shapes: list[Any] | None = None) -> list[RawGeometry]:
         from roboasm.design.geometry import shape_props

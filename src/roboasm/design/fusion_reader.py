@@ -12,6 +12,10 @@ parser ``tools/assembly_graph/assembly_graph.py``). Every key is treated as opti
   Real exports often carry ``physical_properties`` on the *occurrence* only (its centre of mass in
   the root frame, volume cm^3, density kg/cm^3, mass kg): they stand in for a body that has none,
   where the occurrence has that one body and no sub-occurrences (else they are the sum of more).
+* A body's ``.step`` file beside the JSON is its B-rep (:mod:`roboasm.design.fusion_bodies`):
+  with one for every part, contacts, holes, fits, meshes and the derived sequence come from the
+  geometry exactly as for a STEP assembly. Where only some bodies have one, none is used (one
+  warning names the bodies without).
 * Joints, as-built joints, contacts and holes: :mod:`roboasm.design.fusion_relations`, given the reader.
 """
 
@@ -19,6 +23,7 @@ from __future__ import annotations
 
 import json
 import re
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from roboasm.boxes import moved
+from roboasm.design.fusion_bodies import body_file, mesh_props, read_body_step
 from roboasm.design.fusion_relations import read_contacts, read_holes, read_joints
 from roboasm.design.raw import RawAssembly, RawGeometry, RawNode, RawPart
 from roboasm.errors import CadError, valid_names
@@ -97,6 +103,7 @@ class _Reader:
         self.first: dict[str, str] = {}  # occurrence -> its first part path (or a descendant's)
         self.seen: set[str] = set()
         self.paths: set[str] = set()
+        self.shapes: dict[str, Any] = {}  # body -> its B-rep (None: no .step file)
 
     def read(self) -> RawAssembly:
         """Build the RawAssembly."""
@@ -107,6 +114,7 @@ class _Reader:
             self.warnings.append(f"{missing} occurrence(s) hidden or not in 'tree' were skipped")
         if not self.parts:
             raise self.fail("assembly has no parts", "no occurrence or root component has a body")
+        self.parts = self.all_or_no_shapes()
         return RawAssembly(
             name=_text(self.props.get("name")) or Path(self.where).stem,
             file=self.where,
@@ -119,6 +127,19 @@ class _Reader:
             holes=read_holes(self),
             warnings=self.warnings,
         )
+
+    def all_or_no_shapes(self) -> list[RawPart]:
+        """The parts, with their B-rep only if every one has it (geometry is compared between
+        all parts: contacts, disassembly); else a warning naming the bodies without a file."""
+        missing = sorted({b for b, shape in self.shapes.items() if shape is None})
+        if not missing or len(missing) == len(self.shapes):
+            return self.parts
+        names = ", ".join(missing[:3]) + (f" and {len(missing) - 3} more" if len(missing) > 3 else "")
+        self.warnings.append(
+            f"bodies {names} have no .step file beside the JSON: no part's B-rep is used "
+            "(no contacts, holes or sequence from geometry)"
+        )
+        return [replace(p, shape=None) for p in self.parts]
 
     def length_unit(self) -> str:
         """Unit of the JSON lengths: an optional units key, else cm (the dataset's)."""
@@ -210,8 +231,11 @@ class _Reader:
             single = occ_id is not None and len(body_ids) == 1 and not split
             own = self.occurrence_props(occ_id) if occ_id is not None and single else {}
             okey = f"occurrences.{occ_id}.physical_properties"
-            geometry, material, density = self.geometry(body, body_id, placement, part_path, (own, okey))
-            part = RawPart(name, product, part_path, parent, placement, None, geometry, material, density)
+            shape = self.shape(body, body_id)
+            geometry, material, density = self.geometry(
+                body, body_id, (placement, shape), part_path, (own, okey)
+            )
+            part = RawPart(name, product, part_path, parent, placement, shape, geometry, material, density)
             self.parts.append(part)
             self.by_body.setdefault(body_id, []).append(part)
             self.index[(occ_id, body_id)] = part_path
@@ -222,21 +246,25 @@ class _Reader:
         self,
         body: dict[str, Any],
         body_id: str,
-        placement: _Vec,
+        placed: tuple[_Vec, Any | None],
         path: str,
         occurrence: tuple[dict[str, Any], str],
     ) -> tuple[RawGeometry, str | None, float | None]:
         """Root-frame mass properties (m, m^3), material name and density (kg/m^3) of a body;
-        ``occurrence``: its occurrence's ``physical_properties`` and their key (real exports often
-        carry them there only, the centre of mass in the root frame), used where the body's own say
-        nothing."""
+        ``placed``: its placement and B-rep (None without); ``occurrence``: its occurrence's
+        ``physical_properties`` and their key (real exports often carry them there only, the
+        centre of mass in the root frame), used where the body's own say nothing; then the B-rep,
+        then the .obj mesh."""
         key = f"bodies.{body_id}"
+        placement, shape = placed
         props = self.obj(body.get("physical_properties"), f"{key}.physical_properties")
         volume, com, box = self.json_props(body, props, key)
         own, okey = occurrence
         if own and (volume is None or com is None):
             volume, com, box = _merge((volume, com, box), self.own_props(own, placement, okey))
             props = own | props  # its density and mass too, where the body has none
+        if shape is not None and (volume is None or com is None or box is None):
+            volume, com, box = _merge((volume, com, box), _shape_props(shape))
         if volume is None or com is None or box is None:
             volume, com, box = _merge((volume, com, box), self.mesh_props(body, body_id))
         found = {"volume": volume, "centre of mass": com, "bbox": box}
@@ -299,23 +327,16 @@ class _Reader:
 
     def mesh_props(self, body: dict[str, Any], body_id: str) -> _Props:
         """Volume, centre of mass and bounds (m, body frame) of the .obj mesh beside the JSON."""
-        file = self.folder / (body["obj"] if isinstance(body.get("obj"), str) else f"{body_id}.obj")
-        if not file.is_file():
-            return None, None, None
-        import trimesh
+        file = body_file(self.folder, body, body_id, "obj")
+        return (None, None, None) if file is None else mesh_props(file, self.scale, self.warnings)
 
-        try:
-            mesh: Any = trimesh.load(file, force="mesh", process=False)
-        except Exception as exc:  # trimesh raises many types on bad files
-            mesh = exc
-        if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
-            self.warnings.append(f"{file.name}: no readable triangle mesh ({mesh})")
-            return None, None, None
-        if not mesh.is_watertight:
-            self.warnings.append(f"{file.name}: mesh not closed; volume and centre approximate")
-        com = mesh.center_mass if mesh.is_watertight else mesh.centroid
-        lo, hi, com_m = (np.asarray(v, dtype=np.float64) * self.scale for v in (*mesh.bounds, com))
-        return abs(float(mesh.volume)) * self.scale**3, com_m, (lo, hi)
+    def shape(self, body: dict[str, Any], body_id: str) -> Any | None:
+        """The body's B-rep from its ``.step`` file beside the JSON (mm, body frame), read once
+        for all its occurrences; None where there is no such file."""
+        if body_id not in self.shapes:
+            file = body_file(self.folder, body, body_id, "step")
+            self.shapes[body_id] = None if file is None else read_body_step(file)
+        return self.shapes[body_id]
 
     def occurrence(self, occ_id: Any, key: str) -> dict[str, Any]:
         """The occurrence ``occ_id``; a CadError naming ``key`` if there is none."""
@@ -406,6 +427,14 @@ def _merge(first: _Props, second: _Props) -> _Props:
     """``first``'s values where present, ``second``'s elsewhere."""
     volume, com, box = first
     return second[0] if volume is None else volume, second[1] if com is None else com, box or second[2]
+
+
+def _shape_props(shape: Any) -> _Props:
+    """Volume (m^3), centre of mass and box (m) of a B-rep in its own frame."""
+    from roboasm.design.geometry import shape_props
+
+    g = shape_props(shape)
+    return g.volume, g.center_of_mass, (g.bbox_min, g.bbox_max)
 
 
 def _box_to_root(placement: _Vec, lo: _Vec, hi: _Vec) -> _Box:

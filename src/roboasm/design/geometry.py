@@ -22,6 +22,7 @@ __all__ = [
     "MAX_FIT_CLEARANCE_MM",
     "Bore",
     "CylinderFit",
+    "CylindricalFace",
     "boxes_overlap",
     "common_volume",
     "cylindrical_faces",
@@ -105,7 +106,10 @@ def boxes_overlap(a: tuple[NDArray[np.float64], ...], b: tuple[NDArray[np.float6
 
 
 @dataclass(frozen=True)
-class _Cyl:
+class CylindricalFace:
+    """A cylindrical face (mm): axis, a point on it, radius, ``outward`` (material inside: a pin,
+    not a bore), axial span from ``point`` and angular sweep (rad)."""
+
     axis: NDArray[np.float64]
     point: NDArray[np.float64]
     radius: float
@@ -114,13 +118,13 @@ class _Cyl:
     sweep: float = 2 * math.pi
 
 
-def cylindrical_faces(shape: Any) -> list[_Cyl]:
+def cylindrical_faces(shape: Any) -> list[CylindricalFace]:
     """Cylindrical faces of ``shape``: axis, point, radius, ``outward`` (material inside: a pin, not a
     bore), axial span and sweep (mm, rad)."""
     return _cylinders(shape)
 
 
-def _cylinders(shape: Any) -> list[_Cyl]:
+def _cylinders(shape: Any) -> list[CylindricalFace]:
     """Cylindrical faces of ``shape``: axis, radius, material side and axial span (mm)."""
     from OCP.BRepAdaptor import BRepAdaptor_Surface
     from OCP.GeomAbs import GeomAbs_SurfaceType
@@ -139,7 +143,7 @@ def _cylinders(shape: Any) -> list[_Cyl]:
     return found
 
 
-def _cylinder_of(face: Any, cyl: Any, reversed_face: bool) -> _Cyl:
+def _cylinder_of(face: Any, cyl: Any, reversed_face: bool) -> CylindricalFace:
     ax3 = cyl.Position()
     d, o = ax3.Direction(), ax3.Location()
     axis = np.array([d.X(), d.Y(), d.Z()])
@@ -148,16 +152,19 @@ def _cylinder_of(face: Any, cyl: Any, reversed_face: bool) -> _Cyl:
     from OCP.BRepTools import BRepTools
 
     u0, u1, v0, v1 = BRepTools.UVBounds_s(face)
-    return _Cyl(axis, point, cyl.Radius(), outward, (float(v0), float(v1)), float(u1 - u0))
+    return CylindricalFace(axis, point, cyl.Radius(), outward, (float(v0), float(v1)), float(u1 - u0))
 
 
 def find_cylinder_fits(
     shapes: Sequence[Any],
     pairs: Sequence[tuple[int, int]],
     max_clearance_mm: float = MAX_FIT_CLEARANCE_MM,
+    given: Sequence[list[CylindricalFace] | None] | None = None,
 ) -> list[CylinderFit]:
-    """Pin-in-bore fits among ``pairs``: coaxial, radial clearance 0..max, overlapping spans."""
-    cyls = {i: _cylinders(shapes[i]) for pair in pairs for i in pair}
+    """Pin-in-bore fits among ``pairs``: coaxial, radial clearance 0..max, overlapping spans;
+    ``given``: per shape, its cylinders where they were found another way (a mesh's, fitted),
+    placed as the shape is."""
+    cyls = {i: _given_or_found(shapes, given, i) for pair in pairs for i in pair}
     fits = []
     for i, j in pairs:
         for pin, bore in ((i, j), (j, i)):
@@ -168,7 +175,7 @@ def find_cylinder_fits(
 
 
 def _best_fit(
-    pins: list[_Cyl], bores: list[_Cyl], max_clearance: float
+    pins: list[CylindricalFace], bores: list[CylindricalFace], max_clearance: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], float] | None:
     best = None
     for p, b in itertools.product(pins, bores):
@@ -206,10 +213,18 @@ class Bore:
     depth: float
 
 
-def find_bores(shape: Any) -> list[Bore]:
-    """Round holes of ``shape``: concave cylindrical faces (merged where split) closing 360 degrees."""
-    groups: list[list[_Cyl]] = []
-    for cyl in (c for c in _cylinders(shape) if not c.outward):
+def _given_or_found(
+    shapes: Sequence[Any], given: Sequence[list[CylindricalFace] | None] | None, i: int
+) -> list[CylindricalFace]:
+    own = given[i] if given is not None else None
+    return own if own is not None else _cylinders(shapes[i])
+
+
+def find_bores(shape: Any, given: list[CylindricalFace] | None = None) -> list[Bore]:
+    """Round holes of ``shape``: concave cylindrical faces (merged where split) closing 360
+    degrees; ``given``: its cylinders where they were found another way."""
+    groups: list[list[CylindricalFace]] = []
+    for cyl in (c for c in (given if given is not None else _cylinders(shape)) if not c.outward):
         group = next((g for g in groups if _same_bore(g[0], cyl)), None)
         if group is None:
             groups.append([cyl])
@@ -218,13 +233,13 @@ def find_bores(shape: Any) -> list[Bore]:
     return [_bore(g) for g in groups if sum(c.sweep for c in g) >= 2 * math.pi - 1e-6]
 
 
-def _same_bore(a: _Cyl, b: _Cyl) -> bool:
+def _same_bore(a: CylindricalFace, b: CylindricalFace) -> bool:
     offset = b.point - a.point
     off_axis = float(np.linalg.norm(offset - (offset @ a.axis) * a.axis))
     return abs(a.radius - b.radius) < 1e-6 and abs(float(a.axis @ b.axis)) > _AXIS_DOT and off_axis < 1e-6
 
 
-def _bore(group: list[_Cyl]) -> Bore:
+def _bore(group: list[CylindricalFace]) -> Bore:
     ref = group[0]
     ts = [
         float((c.point - ref.point) @ ref.axis) + np.sign(float(c.axis @ ref.axis)) * v

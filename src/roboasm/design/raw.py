@@ -8,10 +8,13 @@ contacts, joints, sequence, descriptions). Lengths here are already metres: the 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from roboasm.design.geometry import CylindricalFace
 
 __all__ = ["RawAssembly", "RawContact", "RawGeometry", "RawHole", "RawJoint", "RawNode", "RawPart"]
 
@@ -32,7 +35,9 @@ class RawPart:
 
     ``placement`` is the 4x4 transform of the part's own frame in the root frame (metres).
     ``shape`` is an OCP ``TopoDS_Shape`` of the part in its *own* frame in millimetres, or None
-    where the file carries no B-rep (then ``geometry`` must be given).
+    where the file carries no B-rep (then ``geometry`` must be given). ``cylinders`` (own frame,
+    mm), where given, stand for the shape's cylindrical faces: a shape built from a mesh has only
+    flat facets, and its cylinders are fitted to the mesh.
     """
 
     name: str
@@ -44,6 +49,7 @@ class RawPart:
     geometry: RawGeometry | None = None
     material: str | None = None
     density: float | None = None
+    cylinders: list[CylindricalFace] | None = None
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from roboasm.design.geometry import CONTACT_TOLERANCE_MM
 from roboasm.design.model import Contact, ContactKind, Frame, Hole, Joint, JointKind, Part, SubAssembly
 from roboasm.design.raw import RawAssembly
 from roboasm.design.sequence import PartIndex
@@ -21,21 +22,40 @@ from roboasm.types import ASSEMBLY_FRAME, Pose
 __all__ = ["RelationsMixin", "r3", "rounded"]
 
 
+_SAME_HOLE_M = CONTACT_TOLERANCE_MM * 1e-3
+"""A filed hole is a bore's when axis and diameter agree within the contact tolerance."""
+
+
 class RelationsMixin:
     """Builds contacts, joints, holes and frames; needs ``ids``, ``raw``, ``index``, ``warnings``."""
 
     ids: list[str]
     raw: RawAssembly
+    cylinders: list[list[Any] | None] | None
+    """Per part, cylinders fitted to its mesh (placed in the assembly frame, mm), else None."""
     index: PartIndex
     warnings: list[str]
 
     # --- contacts and joints --------------------------------------------------------------
     def _contacts(self, shapes: list[Any] | None) -> list[tuple[Contact, tuple[int, int]]]:
-        if self.raw.contacts is not None:
+        """From the B-rep where there is one (a file's own list is checked against it), else the
+        file's list."""
+        if shapes is None and self.raw.contacts is not None:
             return [self._raw_contact(c.a, c.b, c.location) for c in self.raw.contacts]
         if shapes is None:
             self.warnings.append("no contacts: the file carries neither contacts nor B-rep geometry")
             return []
+        found = self._found_contacts(shapes)
+        self._check_file_contacts({frozenset(pair) for _, pair in found})
+        return found
+
+    def _check_file_contacts(self, found: set[frozenset[int]]) -> None:
+        listed = [self._raw_contact(c.a, c.b, c.location)[1] for c in self.raw.contacts or ()]
+        if missed := [pair for pair in listed if frozenset(pair) not in found]:
+            names = ", ".join(f"{self._label(i)} - {self._label(j)}" for i, j in missed)
+            self.warnings.append(f"contacts the file lists but the B-rep does not show (apart): {names}")
+
+    def _found_contacts(self, shapes: list[Any]) -> list[tuple[Contact, tuple[int, int]]]:
         from roboasm.design.contacts import find_contacts
 
         out = []
@@ -77,7 +97,7 @@ class RelationsMixin:
             return []
         from roboasm.design.geometry import find_cylinder_fits
 
-        return find_cylinder_fits(shapes, [pair for _, pair in contacts])
+        return find_cylinder_fits(shapes, [pair for _, pair in contacts], given=self.cylinders)
 
     def _joints(self, fits: Sequence[Any], to_asm: NDArray[np.float64]) -> list[Joint]:
         joints = [
@@ -114,14 +134,20 @@ class RelationsMixin:
     def _holes(
         self, shapes: list[Any] | None, fits: Sequence[Any], to_asm: NDArray[np.float64]
     ) -> list[Hole]:
-        """Holes stored in the file (Fusion), else bores found on the B-rep (STEP)."""
-        if self.raw.holes is not None:
-            return [self._raw_hole(h, to_asm) for h in self.raw.holes]
+        """Bores found on the B-rep, each with the kind of the file's hole on its axis (Fusion);
+        without a B-rep, the holes the file stores."""
+        filed = [self._raw_hole(h, to_asm) for h in self.raw.holes or ()]
         if shapes is None:
-            return []
+            return filed
         from roboasm.design.geometry import find_bores
 
-        return [self._bore_hole(k, b, fits) for k, s in enumerate(shapes) for b in find_bores(s)]
+        given = self.cylinders
+        holes = [
+            self._bore_hole(k, b, fits)
+            for k, s in enumerate(shapes)
+            for b in find_bores(s, given[k] if given else None)
+        ]
+        return [_with_kind(h, filed) for h in holes]
 
     def _raw_hole(self, h: Any, to_asm: NDArray[np.float64]) -> Hole:
         k = self.index.resolve(h.part, self.raw.file)
@@ -161,6 +187,16 @@ class RelationsMixin:
             pose = Pose(position=(pos[0], pos[1], pos[2]), frame=ASSEMBLY_FRAME)
             frames.append(Frame(name=f"shared_origin_{k + 1:02d}", pose=pose, parts=ids))
         return frames
+
+
+def _with_kind(hole: Hole, filed: list[Hole]) -> Hole:
+    """``hole`` with the CAD kind of a filed hole of its part on its axis and of its size."""
+    for f in filed:
+        offset = np.subtract(f.origin, hole.origin)
+        off_axis = np.linalg.norm(offset - (offset @ hole.direction) * np.asarray(hole.direction))
+        if f.part == hole.part and off_axis < _SAME_HOLE_M and abs(f.diameter - hole.diameter) < _SAME_HOLE_M:
+            return hole.model_copy(update={"kind": f.kind, "source": "cad"})
+    return hole
 
 
 def _at_origin(parts: list[Part], pose: Pose) -> list[str]:

@@ -29,6 +29,9 @@ if TYPE_CHECKING:
 
 __all__ = ["InitReport", "init_design"]
 
+_FUSION = "fusion"
+"""Where a Fusion 360 Gallery export is kept in a design folder, body files beside its JSON."""
+
 
 @dataclass(frozen=True)
 class InitReport:
@@ -80,31 +83,49 @@ def init_design(source: Path, out: Path | None = None, workcell: Path | None = N
             str(source),
             "give an assembly of two or more parts",
         )
-    folder = out or Path(_slug(source.stem))
-    _prepare(folder, source)
-    guessed = _write_sidecars(folder, source, raw.parts)
+    folder = out or Path(_design_name(source))
+    cad = _prepare(folder, source, raw.format)
+    guessed = _write_sidecars(folder, source, cad, raw.parts)
     return _extract_and_equip(folder, workcell, guessed)
+
+
+def _design_name(source: Path) -> str:
+    """The CAD file's stem; for a Gallery export's ``assembly.json`` (every export's name), its
+    folder's."""
+    return _slug(source.parent.resolve().name if source.name == "assembly.json" else source.stem)
 
 
 def _slug(text: str) -> str:
     return "".join(c if c.isalnum() else "_" for c in text.lower()).strip("_") or "design"
 
 
-def _prepare(folder: Path, source: Path) -> None:
+def _prepare(folder: Path, source: Path, kind: str) -> str:
+    """Copy the CAD file into ``folder``; its name there, as ``design.toml`` gives it. A Fusion
+    export goes to ``fusion/`` with its body files (its ``assembly.json`` is not the extracted
+    one)."""
     if (folder / "design.toml").exists():
         raise InputError(
             f"{folder} already holds a design", str(folder), "choose another --out, or remove it"
         )
     folder.mkdir(parents=True, exist_ok=True)
-    if source.resolve() != (folder / source.name).resolve():
-        shutil.copyfile(source, folder / source.name)
+    if kind != "fusion360-gallery":
+        if source.resolve() != (folder / source.name).resolve():
+            shutil.copyfile(source, folder / source.name)
+        return source.name
+    from roboasm.design.fusion_bodies import body_files
+
+    (folder / _FUSION).mkdir(exist_ok=True)
+    for file in [source, *body_files(source)]:
+        if file.resolve() != (folder / _FUSION / file.name).resolve():
+            shutil.copyfile(file, folder / _FUSION / file.name)
+    return f"{_FUSION}/{source.name}"
 
 
-def _write_sidecars(folder: Path, source: Path, parts: list[RawPart]) -> int:
-    name = _slug(source.stem)
+def _write_sidecars(folder: Path, source: Path, cad: str, parts: list[RawPart]) -> int:
+    name = _design_name(source)
     design = {
         "name": name,
-        "cad": source.name,
+        "cad": cad,
         "task": f"Assemble the {name.replace('_', ' ')}",
         "collision": "fast",
     }
