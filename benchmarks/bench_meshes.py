@@ -126,7 +126,7 @@ def generated_parts(root: Path) -> Iterator[tuple[str, Any, Mesh]]:
     seen: set[str] = set()
     for design, path in paths:
         for part in read_step(path).parts:
-            mesh = meshes._triangulate(part.shape, "part")
+            mesh = meshes.triangulate(part.shape, "part")
             digest = hashlib.sha256(meshes._stl_bytes(mesh, 1.0)).hexdigest()
             if digest not in seen:
                 seen.add(digest)

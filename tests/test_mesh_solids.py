@@ -13,7 +13,7 @@ from roboasm.design import generators
 from roboasm.design.extract import _Builder
 from roboasm.design.geometry import cylindrical_faces, shape_props
 from roboasm.design.mesh_solids import mesh_cylinders, solid_from_mesh
-from roboasm.design.meshes import _triangulate
+from roboasm.design.meshes import triangulate
 from roboasm.design.step_reader import read_step
 
 
@@ -57,7 +57,7 @@ def test_a_design_as_meshes_extracts_as_its_brep(tmp_path: Path, make) -> None: 
     raw = read_step(make(tmp_path / "d.step", seed=1).path)
     meshed = []
     for p in raw.parts:
-        mesh = _triangulate(p.shape, p.product)
+        mesh = triangulate(p.shape, p.product)
         cylinders = mesh_cylinders(mesh.vertices, mesh.faces)
         assert {(round(c.radius, 3), c.outward) for c in cylinders} <= {
             (round(c.radius, 3), c.outward) for c in cylindrical_faces(p.shape)

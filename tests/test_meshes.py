@@ -417,14 +417,14 @@ def test_fast_synthetic_plate_keeps_pin_holes_and_hex_pockets_open(tmp_path: Pat
 
 
 def test_cap_merges_over_holes_and_an_oblique_bore_is_not_aligned(caplog: pytest.LogCaptureFixture) -> None:
-    from roboasm.design.meshes import _triangulate
+    from roboasm.design.meshes import triangulate
 
     block = make_block()
-    mesh = _triangulate(block, "block")
+    mesh = triangulate(block, "block")
     feats = features(block, mesh)
     assert feats.aligned and len(feats.voids) > 0
     with caplog.at_level(logging.WARNING, logger="roboasm.design.pieces"):
         assert len(cut_pieces(mesh, feats, 4, 4)) <= 4
     assert any("merging over holes" in r.getMessage() for r in caplog.records)
     tilted = cut(make_box(), cylinder(2.0, 30.0, (0, 5, 0), (1, 0, 1)))
-    assert not features(tilted, _triangulate(tilted, "tilted")).aligned
+    assert not features(tilted, triangulate(tilted, "tilted")).aligned

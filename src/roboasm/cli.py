@@ -35,7 +35,7 @@ def cli() -> None:
 @click.option(
     "--meshes/--no-meshes",
     default=None,
-    help="Write meshes/ and collision/ into the design folder (default: on when DESIGN is a folder).",
+    help="Write meshes/ and collision/ into the design folder (default: on when DESIGN is a design folder).",
 )
 @click.option(
     "--derive-sequence/--no-derive-sequence",
@@ -44,7 +44,8 @@ def cli() -> None:
     help="Derive a sequence by disassembly when none is given.",
 )
 def extract(design: Path, output: Path | None, meshes: bool | None, derive_sequence: bool) -> None:
-    """Extract assembly information from DESIGN: a STEP file, a Fusion 360 Gallery JSON or a design folder."""
+    """Extract assembly information from DESIGN: a STEP file, a Fusion 360 Gallery JSON, a mesh
+    folder (poses.yaml or ASAP config.json) or a design folder."""
     from roboasm.design.jobs import extract_to_files
 
     report = extract_to_files(design, output, meshes, derive_sequence)

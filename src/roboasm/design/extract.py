@@ -54,14 +54,19 @@ class ExtractResult:
 
 
 def read_cad(path: Path) -> RawAssembly:
-    """Read a STEP or Fusion 360 Gallery file, chosen by content, not by extension."""
+    """Read a STEP file, a Fusion 360 Gallery file (chosen by content, not by extension) or a mesh
+    assembly (its poses file, or the folder holding it)."""
+    from roboasm.design.mesh_reader import is_mesh_assembly, read_meshes
+
     if not path.exists():
         raise CadError("file not found", str(path))
+    if is_mesh_assembly(path):
+        return read_meshes(path)
     if path.is_dir():
         raise CadError(
             "is a folder without design.toml",
             str(path),
-            "give a .step/.stp/.json file or a design folder",
+            "give a .step/.stp/.json file, a design folder or a mesh folder with poses.yaml",
         )
     head = path.read_bytes()[:64].lstrip()
     if head.startswith(b"ISO-10303-21"):
@@ -93,6 +98,10 @@ def extract_design(
 
 
 def _folder_of(source: Path) -> DesignFolder | None:
+    from roboasm.design.mesh_reader import is_mesh_assembly
+
+    if source.is_dir() and not (source / "design.toml").is_file() and is_mesh_assembly(source):
+        return None
     if source.is_dir():
         if not (source / "design.toml").is_file():
             raise DesignError(

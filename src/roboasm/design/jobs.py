@@ -50,7 +50,7 @@ def extract_to_files(
     """Extract ``design``; write assembly.json (and meshes for a design folder); ``holdable`` as
     for :func:`~roboasm.design.extract.extract_design`."""
     result = extract_design(design, derive_sequence, holdable)
-    want_meshes = design.is_dir() if meshes is None else meshes
+    want_meshes = (design / "design.toml").is_file() if meshes is None else meshes
     written = reused = 0
     assembly = result.assembly
     if want_meshes:

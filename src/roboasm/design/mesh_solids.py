@@ -1,6 +1,6 @@
 """A part given only as a triangle mesh, made into what extraction reads from a B-rep.
 
-* The solid: the triangles sewn into a closed shell and solid (OCP), then coplanar triangles
+* The solid: the triangles made a closed shell and solid (OCP), then coplanar triangles
   merged into one face each (``ShapeUpgrade_UnifySameDomain``): a box becomes six faces, and the
   contact and disassembly checks cost what they cost on the CAD part (a 4-part plate: 21 s with
   every triangle a face, 1.6 s merged).
@@ -24,8 +24,6 @@ from roboasm.design.geometry import CylindricalFace
 
 __all__ = ["mesh_cylinders", "placed_cylinders", "solid_from_mesh"]
 
-_SEW_TOLERANCE_MM = 1e-6
-"""Sewing joins only edges that coincide: the vertices were welded already."""
 _CREASE_DOT = 0.9999
 """Two triangles are coplanar (one facet) when their normals agree this closely; below, their edge
 is a crease."""
@@ -40,41 +38,57 @@ midpoint lies 1 - cos(pi / n) inside: 1.9 % at 16 facets)."""
 
 
 def solid_from_mesh(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Any:
-    """An OCP solid (mm) of a closed triangle mesh (mm), coplanar triangles merged into faces."""
-    from OCP.BRepBuilderAPI import (
-        BRepBuilderAPI_MakeFace,
-        BRepBuilderAPI_MakePolygon,
-        BRepBuilderAPI_MakeSolid,
-        BRepBuilderAPI_Sewing,
-    )
-    from OCP.gp import gp_Pnt
+    """An OCP solid (mm) of a closed triangle mesh (mm, welded), coplanar triangles merged into
+    faces. The shell is built from the mesh's own topology (one OCP edge per mesh edge, shared by
+    its two triangles), so nothing needs sewing."""
+    from OCP.BRep import BRep_Builder
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeSolid, BRepBuilderAPI_MakeWire
     from OCP.ShapeUpgrade import ShapeUpgrade_UnifySameDomain
-    from OCP.TopAbs import TopAbs_SHELL
-    from OCP.TopExp import TopExp_Explorer
-    from OCP.TopoDS import TopoDS
+    from OCP.TopoDS import TopoDS_Shell
 
-    sewing = BRepBuilderAPI_Sewing(_SEW_TOLERANCE_MM)
-    for tri in faces:
-        a, b, c = (gp_Pnt(*map(float, vertices[i])) for i in tri)
-        sewing.Add(BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakePolygon(a, b, c, True).Wire(), True).Face())
-    sewing.Perform()
-    shells = TopExp_Explorer(sewing.SewedShape(), TopAbs_SHELL)
-    solid = BRepBuilderAPI_MakeSolid(TopoDS.Shell(shells.Current())).Solid()
-    unify = ShapeUpgrade_UnifySameDomain(solid, True, True, False)
+    edge = _Edges(vertices)
+    shell, builder = TopoDS_Shell(), BRep_Builder()
+    builder.MakeShell(shell)
+    for a, b, c in faces.tolist():
+        wire = BRepBuilderAPI_MakeWire(edge(a, b), edge(b, c), edge(c, a)).Wire()
+        builder.Add(shell, BRepBuilderAPI_MakeFace(wire, True).Face())
+    unify = ShapeUpgrade_UnifySameDomain(BRepBuilderAPI_MakeSolid(shell).Solid(), True, True, False)
     unify.Build()
     return unify.Shape()
+
+
+class _Edges:
+    """OCP edges between mesh vertices, each made once and handed out in the direction asked."""
+
+    def __init__(self, vertices: NDArray[np.float64]) -> None:
+        from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
+        from OCP.gp import gp_Pnt
+
+        self.vertices = [BRepBuilderAPI_MakeVertex(gp_Pnt(*p)).Vertex() for p in vertices.tolist()]
+        self.made: dict[tuple[int, int], Any] = {}
+
+    def __call__(self, a: int, b: int) -> Any:
+        from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+        from OCP.TopoDS import TopoDS
+
+        key = (min(a, b), max(a, b))
+        if key not in self.made:
+            self.made[key] = BRepBuilderAPI_MakeEdge(self.vertices[key[0]], self.vertices[key[1]]).Edge()
+        return self.made[key] if a < b else TopoDS.Edge(self.made[key].Reversed())
 
 
 def mesh_cylinders(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> list[CylindricalFace]:
     """The faceted cylinders of a closed triangle mesh (mm, its own frame)."""
     normals = _normals(vertices, faces)
     edges, pairs = _shared_edges(faces)
-    groups: list[CylindricalFace] = []
-    for axis, members in _strips(vertices, normals, edges, pairs):
+    facet = _facets(pairs, normals, len(faces))
+    size = float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))
+    found = []
+    for axis, members in _strips(vertices, normals, edges, pairs, facet):
         cyl = _fit(vertices, faces, normals, axis, members)
-        if cyl is not None:
-            groups.append(cyl)
-    return groups
+        if cyl is not None and cyl.radius <= size / 2:  # a part's face lies within the part
+            found.append(cyl)
+    return found
 
 
 def placed_cylinders(
@@ -105,40 +119,14 @@ def _shared_edges(faces: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[
     return ends[:-1][same], np.stack([owner[:-1][same], owner[1:][same]], axis=1)
 
 
-def _strips(
-    vertices: NDArray[np.float64],
-    normals: NDArray[np.float64],
-    edges: NDArray[np.int64],
-    pairs: NDArray[np.int64],
-) -> list[tuple[NDArray[np.float64], set[int]]]:
-    """Groups of triangles joined across flat edges and across creases along one axis, by axis."""
-    direction = vertices[edges[:, 1]] - vertices[edges[:, 0]]
-    direction /= np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-300)
-    n0, n1 = normals[pairs[:, 0]], normals[pairs[:, 1]]
-    flat = np.einsum("ij,ij->i", n0, n1) > _CREASE_DOT
-    along = np.abs(np.einsum("ij,ij->i", direction, n0)) < 1 - _ALONG_DOT
-    along &= np.abs(np.einsum("ij,ij->i", direction, n1)) < 1 - _ALONG_DOT
-    out = []
-    for axis in _axes(direction[~flat & along]):
-        on = flat | (~flat & along & (np.abs(direction @ axis) > _ALONG_DOT))
-        for members in _components(pairs[on], len(normals)):
-            creases = ~flat & on & np.isin(pairs[:, 0], list(members))
-            if int(np.count_nonzero(creases)) >= _MIN_FACETS - 1:
-                out.append((axis, members))
-    return out
+def _facets(pairs: NDArray[np.int64], normals: NDArray[np.float64], count: int) -> NDArray[np.int64]:
+    """Per triangle, its facet: the coplanar triangles joined across flat edges."""
+    flat = np.einsum("ij,ij->i", normals[pairs[:, 0]], normals[pairs[:, 1]]) > _CREASE_DOT
+    return _labels(pairs[flat], count)
 
 
-def _axes(directions: NDArray[np.float64]) -> list[NDArray[np.float64]]:
-    """The distinct directions (up to sign) among creases."""
-    found: list[NDArray[np.float64]] = []
-    for d in directions:
-        if not any(abs(float(d @ a)) > _ALONG_DOT for a in found):
-            found.append(d if d[np.argmax(np.abs(d))] > 0 else -d)
-    return found
-
-
-def _components(links: NDArray[np.int64], count: int) -> list[set[int]]:
-    """Connected triangle groups joined by ``links`` (union-find), of two or more triangles."""
+def _labels(links: NDArray[np.int64], count: int) -> NDArray[np.int64]:
+    """Connected-component label of each of ``count`` nodes joined by ``links`` (union-find)."""
     parent = list(range(count))
 
     def root(i: int) -> int:
@@ -147,12 +135,53 @@ def _components(links: NDArray[np.int64], count: int) -> list[set[int]]:
             i = parent[i]
         return i
 
-    for a, b in links:
-        parent[root(int(a))] = root(int(b))
-    groups: dict[int, set[int]] = {}
-    for i in {int(x) for x in links.ravel()}:
-        groups.setdefault(root(i), set()).add(i)
-    return [g for g in groups.values() if len(g) > 1]
+    for a, b in links.tolist():
+        ra, rb = root(a), root(b)
+        if ra != rb:
+            parent[ra] = rb
+    return np.array([root(i) for i in range(count)], dtype=np.int64)
+
+
+def _strips(
+    vertices: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    edges: NDArray[np.int64],
+    pairs: NDArray[np.int64],
+    facet: NDArray[np.int64],
+) -> list[tuple[NDArray[np.float64], set[int]]]:
+    """Triangles of the facets joined across creases along one axis, by axis, where the creases
+    are enough to go round a cylinder."""
+    direction = vertices[edges[:, 1]] - vertices[edges[:, 0]]
+    direction /= np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-300)
+    crease = facet[pairs[:, 0]] != facet[pairs[:, 1]]
+    for side in (0, 1):
+        crease &= np.abs(np.einsum("ij,ij->i", direction, normals[pairs[:, side]])) < 1 - _ALONG_DOT
+    out = []
+    for axis, on in _axes(direction, crease):
+        ids, local = np.unique(facet[pairs[on]], return_inverse=True)
+        local = local.reshape(-1, 2)
+        labels = _labels(local, len(ids))
+        for label in np.unique(labels):
+            if int(np.count_nonzero(labels[local[:, 0]] == label)) >= _MIN_FACETS - 1:
+                group = ids[labels == label]
+                out.append((axis, {int(t) for t in np.flatnonzero(np.isin(facet, group))}))
+    return out
+
+
+def _axes(
+    direction: NDArray[np.float64], crease: NDArray[np.bool_]
+) -> list[tuple[NDArray[np.float64], NDArray[np.bool_]]]:
+    """The distinct directions (up to sign) of creases, each with the creases along it, where
+    there are enough of them to go round a cylinder."""
+    left, out = crease.copy(), []
+    while left.any():
+        d = direction[int(np.flatnonzero(left)[0])]
+        d = d if d[np.argmax(np.abs(d))] > 0 else -d
+        on = left & (np.abs(direction @ d) > _ALONG_DOT)
+        left &= ~on
+        if int(np.count_nonzero(on)) >= _MIN_FACETS - 1:
+            out.append((d, on))
+    return out
 
 
 def _fit(

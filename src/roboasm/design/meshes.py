@@ -42,6 +42,7 @@ __all__ = [
     "MESH_DIR",
     "MeshFiles",
     "export_meshes",
+    "triangulate",
 ]
 
 _log = logging.getLogger(__name__)
@@ -150,7 +151,7 @@ def _export_one(
     """Mesh one product; decompose it unless the manifest entry ``old`` is still valid."""
     if not _KEY.fullmatch(key):
         raise ValueError(f"product key {key!r} is not a safe file stem")
-    mesh = _triangulate(shape, key)
+    mesh = triangulate(shape, key)
     data = _stl_bytes(mesh, _SCALE)
     mesh_rel = f"{MESH_DIR}/{key}.stl"
     _write_if_changed(folder / mesh_rel, data)
@@ -191,7 +192,7 @@ def _listed_files(entry: Mapping[str, Any]) -> list[str]:
     return [f for f in listed if isinstance(f, str)]
 
 
-def _triangulate(shape: Any, key: str) -> _Mesh:
+def triangulate(shape: Any, key: str) -> _Mesh:
     """Closed, outward-wound triangle mesh (mm) of ``shape``, with welded vertices."""
     from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy
     from OCP.BRepMesh import BRepMesh_IncrementalMesh

@@ -180,7 +180,7 @@ class SourceInfo(_Model):
     """Where the assembly information came from."""
 
     file: str
-    format: Literal["step", "fusion360-gallery"]
+    format: Literal["step", "fusion360-gallery", "mesh"]
     length_unit_in_file: str
 
 

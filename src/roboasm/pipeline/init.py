@@ -29,8 +29,9 @@ if TYPE_CHECKING:
 
 __all__ = ["InitReport", "init_design"]
 
-_FUSION = "fusion"
-"""Where a Fusion 360 Gallery export is kept in a design folder, body files beside its JSON."""
+_KEPT = {"fusion360-gallery": "fusion", "mesh": "parts"}
+"""Where a design made of several files is kept in a design folder: a Fusion 360 Gallery export
+(body files beside its JSON), a mesh assembly (meshes beside the poses file)."""
 
 
 @dataclass(frozen=True)
@@ -92,7 +93,10 @@ def init_design(source: Path, out: Path | None = None, workcell: Path | None = N
 def _design_name(source: Path) -> str:
     """The CAD file's stem; for a Gallery export's ``assembly.json`` (every export's name), its
     folder's."""
-    return _slug(source.parent.resolve().name if source.name == "assembly.json" else source.stem)
+    if source.is_dir():
+        return _slug(source.resolve().name)
+    named = source.name in ("assembly.json", "poses.yaml", "config.json")
+    return _slug(source.parent.resolve().name if named else source.stem)
 
 
 def _slug(text: str) -> str:
@@ -108,17 +112,27 @@ def _prepare(folder: Path, source: Path, kind: str) -> str:
             f"{folder} already holds a design", str(folder), "choose another --out, or remove it"
         )
     folder.mkdir(parents=True, exist_ok=True)
-    if kind != "fusion360-gallery":
+    if kind not in _KEPT:
         if source.resolve() != (folder / source.name).resolve():
             shutil.copyfile(source, folder / source.name)
         return source.name
+    files = _kept_files(source, kind)
+    (folder / _KEPT[kind]).mkdir(exist_ok=True)
+    for file in files:
+        if file.resolve() != (folder / _KEPT[kind] / file.name).resolve():
+            shutil.copyfile(file, folder / _KEPT[kind] / file.name)
+    return f"{_KEPT[kind]}/{files[0].name}"
+
+
+def _kept_files(source: Path, kind: str) -> list[Path]:
+    """The file that names the parts first, then the files it refers to."""
+    if kind == "mesh":
+        from roboasm.design.mesh_reader import mesh_files, poses_file
+
+        return mesh_files(poses_file(source))
     from roboasm.design.fusion_bodies import body_files
 
-    (folder / _FUSION).mkdir(exist_ok=True)
-    for file in [source, *body_files(source)]:
-        if file.resolve() != (folder / _FUSION / file.name).resolve():
-            shutil.copyfile(file, folder / _FUSION / file.name)
-    return f"{_FUSION}/{source.name}"
+    return [source, *body_files(source)]
 
 
 def _write_sidecars(folder: Path, source: Path, cad: str, parts: list[RawPart]) -> int:
