@@ -70,9 +70,23 @@ def test_a_body_without_its_step_file_leaves_every_part_to_the_json_and_says_whi
     gone = sorted(bodies)[0]
     (export.parent / bodies[gone]["step"]).unlink()
     fusion, twin = extract_design(export).assembly, extract_design(step).assembly
-    assert any(gone in w and "no .step file" in w for w in fusion.warnings), fusion.warnings
+    assert any(gone in w and "neither a .step file nor a closed .obj" in w for w in fusion.warnings)
     assert fusion.contacts == [] and fusion.sequence == []
     assert [p.mass for p in fusion.parts] == pytest.approx([p.mass for p in twin.parts], rel=1e-6)
+
+
+def test_bodies_with_only_their_obj_meshes_get_solids_made_from_them(tmp_path: Path) -> None:
+    """The dataset's fallback: a body without a .step file but with a closed .obj mesh (cm) gets
+    a solid made from the mesh, with its cylinders fitted, so fits and the sequence still come
+    from geometry."""
+    made = generators.write_dowel_plate(tmp_path / "design.step", seed=1)
+    export = write_fusion(read_step(made.path), tmp_path / "export", files=("obj",))
+    fusion, twin = extract_design(export).assembly, extract_design(made.path).assembly
+    facts, expected = _facts(fusion), _facts(twin)
+    for key in ("contacts", "sequence", "base"):
+        assert facts[key] == expected[key], key
+    assert [j[:3] for j in facts["joints"]] == [j[:3] for j in expected["joints"]]
+    assert [p.mass for p in fusion.parts] == pytest.approx([p.mass for p in twin.parts], rel=0.01)  # chords
 
 
 def test_contacts_the_file_lists_are_checked_against_the_brep(tmp_path: Path) -> None:

@@ -191,7 +191,10 @@ class Robot(Protocol):
         the remaining way to the mate pose. A threaded part (nut, screw) goes no further than where
         its thread starts, 20 mm before its seat: ``fasten()`` runs it down from there. With
         ``stop_short`` (m) it stops that far before its seat: a part whose grasp would put the
-        fingers in its host at the seat (``PartInfo.push``) is let go there and pushed home.
+        fingers in its host at the seat (``PartInfo.push``) is let go there and pushed home. The
+        part moves in a straight line; where the arm cannot follow that line in its present joint
+        configuration (elbow or wrist in the way, out of reach), it first changes configuration at
+        the same TCP pose by a planned move, to the nearest one that can.
         """
         ...
 

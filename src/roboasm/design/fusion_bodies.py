@@ -4,7 +4,8 @@ The dataset names each file after the body's uuid; a body's ``step`` / ``obj`` k
 gives the file name. Geometry is in the body's component frame and the occurrence transforms place
 it, as for the JSON's body data (the dataset's own graph tool applies the composed occurrence
 transform to each body file). A ``.step`` file declares its own length unit, and OCCT reads it in
-millimetres. An ``.obj`` has no unit: the JSON's (cm) applies.
+millimetres. An ``.obj`` has no unit: the JSON's (cm) applies. A body with no ``.step`` file but a
+closed ``.obj`` mesh gets a solid made from the mesh.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from numpy.typing import NDArray
 
 from roboasm.errors import CadError
 
-__all__ = ["MeshProps", "body_file", "body_files", "mesh_props", "read_body_step"]
+__all__ = ["MeshProps", "body_file", "body_files", "mesh_props", "mesh_solid", "read_body_step"]
 
 _Vec = NDArray[np.float64]
 MeshProps = tuple[float | None, _Vec | None, tuple[_Vec, _Vec] | None]
@@ -62,6 +63,28 @@ def read_body_step(file: Path) -> Any:
     if shape.IsNull() or not TopExp_Explorer(shape, TopAbs_SOLID).More():
         raise CadError("body STEP file holds no solid", str(file), "export the body as a solid")
     return shape
+
+
+def mesh_solid(file: Path, scale: float) -> tuple[Any, list[Any]] | None:
+    """A body's ``.obj`` mesh (lengths ``scale`` metres each) made a solid in millimetres, with the
+    cylinders fitted to its facets (:mod:`roboasm.design.mesh_solids`); None where the mesh is
+    not closed (the dataset's meshes are not guaranteed to be) or not readable."""
+    import trimesh
+
+    from roboasm.design.mesh_solids import mesh_cylinders, solid_from_mesh
+
+    try:
+        mesh: Any = trimesh.load(file, force="mesh")
+    except Exception:  # trimesh raises many types on bad files; mesh_props says so
+        return None
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+        return None
+    mesh.merge_vertices()
+    if not mesh.is_watertight:
+        return None
+    vertices = np.asarray(mesh.vertices, dtype=np.float64) * scale * 1e3
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    return solid_from_mesh(vertices, faces), mesh_cylinders(vertices, faces)
 
 
 def mesh_props(file: Path, scale: float, warnings: list[str]) -> MeshProps:

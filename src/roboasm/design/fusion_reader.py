@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from roboasm.boxes import moved
-from roboasm.design.fusion_bodies import body_file, mesh_props, read_body_step
+from roboasm.design.fusion_bodies import body_file, mesh_props, mesh_solid, read_body_step
 from roboasm.design.fusion_relations import read_contacts, read_holes, read_joints
 from roboasm.design.raw import RawAssembly, RawGeometry, RawNode, RawPart
 from roboasm.errors import CadError, valid_names
@@ -103,7 +103,7 @@ class _Reader:
         self.first: dict[str, str] = {}  # occurrence -> its first part path (or a descendant's)
         self.seen: set[str] = set()
         self.paths: set[str] = set()
-        self.shapes: dict[str, Any] = {}  # body -> its B-rep (None: no .step file)
+        self.shapes: dict[str, tuple[Any, list[Any] | None] | None] = {}  # body -> B-rep, cylinders
 
     def read(self) -> RawAssembly:
         """Build the RawAssembly."""
@@ -136,10 +136,10 @@ class _Reader:
             return self.parts
         names = ", ".join(missing[:3]) + (f" and {len(missing) - 3} more" if len(missing) > 3 else "")
         self.warnings.append(
-            f"bodies {names} have no .step file beside the JSON: no part's B-rep is used "
-            "(no contacts, holes or sequence from geometry)"
+            f"bodies {names} have neither a .step file nor a closed .obj mesh beside the JSON: "
+            "no part's solid is used (no contacts, holes or sequence from geometry)"
         )
-        return [replace(p, shape=None) for p in self.parts]
+        return [replace(p, shape=None, cylinders=None) for p in self.parts]
 
     def length_unit(self) -> str:
         """Unit of the JSON lengths: an optional units key, else cm (the dataset's)."""
@@ -231,11 +231,13 @@ class _Reader:
             single = occ_id is not None and len(body_ids) == 1 and not split
             own = self.occurrence_props(occ_id) if occ_id is not None and single else {}
             okey = f"occurrences.{occ_id}.physical_properties"
-            shape = self.shape(body, body_id)
+            shape, cylinders = self.shape(body, body_id) or (None, None)
             geometry, material, density = self.geometry(
                 body, body_id, (placement, shape), part_path, (own, okey)
             )
-            part = RawPart(name, product, part_path, parent, placement, shape, geometry, material, density)
+            part = RawPart(
+                name, product, part_path, parent, placement, shape, geometry, material, density, cylinders
+            )
             self.parts.append(part)
             self.by_body.setdefault(body_id, []).append(part)
             self.index[(occ_id, body_id)] = part_path
@@ -330,12 +332,16 @@ class _Reader:
         file = body_file(self.folder, body, body_id, "obj")
         return (None, None, None) if file is None else mesh_props(file, self.scale, self.warnings)
 
-    def shape(self, body: dict[str, Any], body_id: str) -> Any | None:
-        """The body's B-rep from its ``.step`` file beside the JSON (mm, body frame), read once
-        for all its occurrences; None where there is no such file."""
+    def shape(self, body: dict[str, Any], body_id: str) -> tuple[Any, list[Any] | None] | None:
+        """The body's solid (mm, body frame) and, for one made from a mesh, its fitted cylinders:
+        from its ``.step`` file beside the JSON, else its closed ``.obj`` mesh; read once for all
+        its occurrences; None where there is neither."""
         if body_id not in self.shapes:
-            file = body_file(self.folder, body, body_id, "step")
-            self.shapes[body_id] = None if file is None else read_body_step(file)
+            step, obj = (body_file(self.folder, body, body_id, kind) for kind in ("step", "obj"))
+            if step is not None:
+                self.shapes[body_id] = read_body_step(step), None
+            else:
+                self.shapes[body_id] = None if obj is None else mesh_solid(obj, self.scale)
         return self.shapes[body_id]
 
     def occurrence(self, occ_id: Any, key: str) -> dict[str, Any]:

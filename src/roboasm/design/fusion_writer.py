@@ -5,7 +5,8 @@ AutodeskAILab/Fusion360GalleryDataset): one component and one body per product, 
 per part instance under ``tree.root``, lengths in cm, transforms as coordinate systems, and the
 physical properties on the *occurrence* only (centre of mass in the root frame, area cm^2, volume
 cm^3, density kg/cm^3, mass kg), as the public belt clamp example carries them. Each body's
-``<uuid>.step`` is written in centimetres, in the body's own frame. Used by tests and benchmarks
+``<uuid>.step`` is written in centimetres, and its ``<uuid>.obj`` (where asked) in the dataset's
+cm, both in the body's own frame. Used by tests and benchmarks
 to put any STEP-read design through the Fusion path.
 """
 
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import json
 import uuid
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -24,22 +26,26 @@ from roboasm.design.raw import RawAssembly, RawPart
 __all__ = ["write_fusion"]
 
 _CM_PER_M = 100.0
+_MM_PER_CM = 10.0
 _STEEL_KG_PER_CM3 = 7.85e-3
 """Density written where a part has none: the design's default material (steel, 7850 kg/m^3)."""
 
 
-def write_fusion(raw: RawAssembly, folder: Path, *, steps: bool = True) -> Path:
+def write_fusion(raw: RawAssembly, folder: Path, *, files: Sequence[str] = ("step",)) -> Path:
     """Write ``raw`` (read from STEP: every part has its shape) into ``folder`` as a Gallery
-    export; ``steps=False`` leaves out the body files. Returns the ``assembly.json`` path."""
+    export, with the body files named in ``files`` (``step``, ``obj``). Returns the
+    ``assembly.json`` path."""
     folder.mkdir(parents=True, exist_ok=True)
     products = {p.product: p for p in raw.parts}
     body = {name: _uuid(raw.name, "body", name) for name in products}
     comp = {name: _uuid(raw.name, "component", name) for name in products}
     root = _uuid(raw.name, "component", "root")
     occurrences = {_uuid(raw.name, "occurrence", p.path): p for p in raw.parts}
-    if steps:
-        for name, part in products.items():
+    for name, part in products.items():
+        if "step" in files:
             _write_step(part.shape, folder / f"{body[name]}.step")
+        if "obj" in files:
+            _write_obj(part.shape, name, folder / f"{body[name]}.obj")
     data = {
         "tree": {"root": {occ: {} for occ in occurrences}},
         "root": {"component": root, "bodies": {}},
@@ -113,6 +119,16 @@ def _mm(m: NDArray[np.float64]) -> NDArray[np.float64]:
     out = m.copy()
     out[:3, 3] *= 1e3
     return out
+
+
+def _write_obj(shape: Any, key: str, path: Path) -> None:
+    """One body's triangulation as OBJ in centimetres (the dataset's unit), no unit in the file."""
+    import trimesh
+
+    from roboasm.design.meshes import triangulate
+
+    mesh = triangulate(shape, key)
+    trimesh.Trimesh(mesh.vertices / _MM_PER_CM, mesh.faces, process=False).export(path)
 
 
 def _write_step(shape: Any, path: Path) -> None:

@@ -118,7 +118,10 @@ def _linear(w: Writer, arm: Arm, entry: LogEntry, step: StepRecord) -> None:
 
 
 def _insert(w: Writer, arm: Arm, entry: LogEntry, step: StepRecord) -> None:
-    """``insert``: ``movel`` along the joint axis at the contact speed, relative to the vise."""
+    """``insert``: ``movel`` along the joint axis at the contact speed, relative to the vise; where
+    the arm first changed joint configuration to follow that line, ``movej`` through its via
+    points to the line's start."""
+    w.vias(arm, entry)
     w.movel(arm, joint_path(entry, step)[-1], w.o.contact_speed, w.hint(entry, step, "vise"))
 
 

@@ -339,7 +339,7 @@ class Handler:
         tcp[:3, 3] += travel * m.axis
         extra = {frozenset((f"part/{part}", f"part/{host}"))}
         extra |= {frozenset((f"part/{part}", f"part/{n}")) for n in self.sim.cell.design_contacts(part)}
-        self.sim.move_linear(robot, Pose.from_matrix(tcp), path, extra=extra)
+        self.sim.move_linear_any_branch(robot, Pose.from_matrix(tcp), path, extra=extra)
         if travel >= m.remaining - _SLACK:
             self._seat(tool, part, host, m.target)
             self.sim.note(seated=part, host=host, by="fasten" if fasten else "insert")

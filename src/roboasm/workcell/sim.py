@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from roboasm.api.errors import DetectionError, NameNotFoundError, ToolError, WorkcellError
+from roboasm.api.errors import DetectionError, MotionError, NameNotFoundError, ToolError, WorkcellError
 from roboasm.api.types import LogEntry, Via
 from roboasm.types import Pose
 from roboasm.workcell import motion
@@ -31,6 +31,8 @@ __all__ = ["Simulation"]
 
 Mat = NDArray[np.float64]
 _RACK_SLIDE = 0.08
+_SAME_BRANCH = 1e-6
+"""IK solutions closer than this (rad, every joint) to the arm's joints are the branch it is on."""
 """Distance (m) tools are slid out of and into their rack slots: twice the depth of a rack shelf (40 mm),
 so the tool is clear of its shelf before it moves sideways."""
 
@@ -210,6 +212,47 @@ class Simulation:
         )
         self.cell.check_motion(robot, points, extra or ())
         path.extend(points.tolist())
+
+    def move_linear_any_branch(
+        self, robot: str, pose: Pose, path: list[Sequence[float]], extra: set[frozenset[str]] | None = None
+    ) -> None:
+        """:meth:`move_linear`; where the arm's IK branch cannot follow the line (it would collide,
+        leave reach or pass a singularity), first a planned move to another branch at the same
+        TCP pose, nearest first, from which the line is free. The error is the first branch's if
+        none is."""
+        try:
+            self.move_linear(robot, pose, path, extra)
+            return
+        except MotionError as exc:
+            blocked = exc
+        here = np.asarray(self.cell.state.joints[robot], dtype=float)
+        start = self.cell.flange(robot) @ self.flange_to_tcp(robot)
+        options = motion.candidates(self.arms[robot], start, self.flange_to_tcp(robot), here)
+        for q in (q for q in options if float(np.abs(q - here).max()) > _SAME_BRANCH):
+            if self._free_at(robot, q) and self._line_from(robot, q, (pose, path, extra)):
+                return
+        raise blocked
+
+    def _line_from(
+        self, robot: str, q: Mat, line: tuple[Pose, list[Sequence[float]], set[frozenset[str]] | None]
+    ) -> bool:
+        """Move to branch ``q``, then along the line; True if both are free, else the cell, the
+        path and the via points are as they were. The line's start is a via point where the arm
+        stops (the export's ``movej`` there, then its ``movel``)."""
+        pose, path, extra = line
+        state, steps, vias = self.cell.state, len(path), len(self._vias[-1]) if self._vias else 0
+        try:
+            self.transit(robot, q, path)
+            if self._vias:
+                self._vias[-1].append(Via(joints=tuple(float(v) for v in q)))
+            self.move_linear(robot, pose, path, extra)
+            return True
+        except MotionError:
+            self.cell.apply(state)
+            del path[steps:]
+            if self._vias:
+                del self._vias[-1][vias:]
+            return False
 
     # --- tools ------------------------------------------------------------------------------
     def pick_tool(self, robot: str, tool: str, path: list[Sequence[float]]) -> None:
