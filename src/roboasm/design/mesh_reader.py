@@ -72,7 +72,8 @@ def read_meshes(path: Path) -> RawAssembly:
     poses = poses_file(path)
     warnings: list[str] = []
     entries = _entries(poses)
-    meshes = [_load(file) for _, file, _ in entries]
+    loaded = {file: _load(file) for _, file, _ in entries}  # a file several parts share: read once
+    meshes = [loaded[file] for _, file, _ in entries]
     to_mm = _unit_mm(poses, meshes, entries, warnings)
     closed = all(m.is_watertight for m in meshes)
     for (_, file, _), m in zip(entries, meshes, strict=True):
@@ -81,7 +82,8 @@ def read_meshes(path: Path) -> RawAssembly:
                 f"{file.name}: mesh not closed: no part's solid is used (no contacts or sequence)"
             )
     name = poses.parent.resolve().name
-    parts = [_part(name, e, m, to_mm, closed) for e, m in zip(entries, meshes, strict=True)]
+    solids = {file: _solid(m, to_mm) if closed else (None, None) for file, m in loaded.items()}
+    parts = [_part(name, e, m, to_mm, solids[e[1]]) for e, m in zip(entries, meshes, strict=True)]
     return RawAssembly(name, str(poses), "mesh", _unit_name(to_mm), parts, warnings=warnings)
 
 
@@ -234,16 +236,22 @@ def _unit_name(to_mm: float) -> str:
     return next(u for u, f in _UNITS_MM.items() if f == to_mm)
 
 
-def _part(design: str, entry: _Entry, mesh: Any, to_mm: float, closed: bool) -> RawPart:
+def _solid(mesh: Any, to_mm: float) -> tuple[Any, list[Any]]:
+    """A closed mesh's solid and fitted cylinders (mm, its own frame)."""
     from roboasm.design.mesh_solids import mesh_cylinders, solid_from_mesh
 
-    name, file, pose = entry
-    placement = pose.copy()
-    placement[:3, 3] *= to_mm * 1e-3
     vertices = np.asarray(mesh.vertices, dtype=np.float64) * to_mm
     faces = np.asarray(mesh.faces, dtype=np.int64)
-    shape = solid_from_mesh(vertices, faces) if closed else None
-    cylinders = mesh_cylinders(vertices, faces) if closed else None
+    return solid_from_mesh(vertices, faces), mesh_cylinders(vertices, faces)
+
+
+def _part(
+    design: str, entry: _Entry, mesh: Any, to_mm: float, solid: tuple[Any, list[Any] | None]
+) -> RawPart:
+    name, file, pose = entry
+    shape, cylinders = solid
+    placement = pose.copy()
+    placement[:3, 3] *= to_mm * 1e-3
     return RawPart(
         name,
         file.stem,
