@@ -12,10 +12,11 @@ parser ``tools/assembly_graph/assembly_graph.py``). Every key is treated as opti
   Real exports often carry ``physical_properties`` on the *occurrence* only (its centre of mass in
   the root frame, volume cm^3, density kg/cm^3, mass kg): they stand in for a body that has none,
   where the occurrence has that one body and no sub-occurrences (else they are the sum of more).
-* A body's ``.step`` file beside the JSON is its B-rep (:mod:`roboasm.design.fusion_bodies`):
-  with one for every part, contacts, holes, fits, meshes and the derived sequence come from the
-  geometry exactly as for a STEP assembly. Where only some bodies have one, none is used (one
-  warning names the bodies without).
+  The bodies' numbers and solids: :mod:`roboasm.design.fusion_props`.
+* A body's ``.step`` file beside the JSON is its B-rep, else a closed ``.obj`` mesh its solid
+  (:mod:`roboasm.design.fusion_bodies`): with one for every part, contacts, holes, fits, meshes
+  and the derived sequence come from the geometry exactly as for a STEP assembly. Where some body
+  has neither, none is used (one warning names the bodies without).
 * Joints, as-built joints, contacts and holes: :mod:`roboasm.design.fusion_relations`, given the reader.
 """
 
@@ -30,10 +31,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from roboasm.boxes import moved
-from roboasm.design.fusion_bodies import body_file, mesh_props, mesh_solid, read_body_step
+from roboasm.design.fusion_props import BodyGeometry
 from roboasm.design.fusion_relations import read_contacts, read_holes, read_joints
-from roboasm.design.raw import RawAssembly, RawGeometry, RawNode, RawPart
+from roboasm.design.raw import RawAssembly, RawNode, RawPart
 from roboasm.errors import CadError, valid_names
 
 __all__ = ["read_fusion"]
@@ -103,7 +103,7 @@ class _Reader:
         self.first: dict[str, str] = {}  # occurrence -> its first part path (or a descendant's)
         self.seen: set[str] = set()
         self.paths: set[str] = set()
-        self.shapes: dict[str, tuple[Any, list[Any] | None] | None] = {}  # body -> B-rep, cylinders
+        self.geometry = BodyGeometry(self, self.folder)
 
     def read(self) -> RawAssembly:
         """Build the RawAssembly."""
@@ -131,8 +131,9 @@ class _Reader:
     def all_or_no_shapes(self) -> list[RawPart]:
         """The parts, with their B-rep only if every one has it (geometry is compared between
         all parts: contacts, disassembly); else a warning naming the bodies without a file."""
-        missing = sorted({b for b, shape in self.shapes.items() if shape is None})
-        if not missing or len(missing) == len(self.shapes):
+        shapes = self.geometry.shapes
+        missing = sorted({b for b, shape in shapes.items() if shape is None})
+        if not missing or len(missing) == len(shapes):
             return self.parts
         names = ", ".join(missing[:3]) + (f" and {len(missing) - 3} more" if len(missing) > 3 else "")
         self.warnings.append(
@@ -231,8 +232,8 @@ class _Reader:
             single = occ_id is not None and len(body_ids) == 1 and not split
             own = self.occurrence_props(occ_id) if occ_id is not None and single else {}
             okey = f"occurrences.{occ_id}.physical_properties"
-            shape, cylinders = self.shape(body, body_id) or (None, None)
-            geometry, material, density = self.geometry(
+            shape, cylinders = self.geometry.shape(body, body_id) or (None, None)
+            geometry, material, density = self.geometry.of(
                 body, body_id, (placement, shape), part_path, (own, okey)
             )
             part = RawPart(
@@ -244,105 +245,10 @@ class _Reader:
             if occ_id is not None:
                 self.first.setdefault(occ_id, part_path)
 
-    def geometry(
-        self,
-        body: dict[str, Any],
-        body_id: str,
-        placed: tuple[_Vec, Any | None],
-        path: str,
-        occurrence: tuple[dict[str, Any], str],
-    ) -> tuple[RawGeometry, str | None, float | None]:
-        """Root-frame mass properties (m, m^3), material name and density (kg/m^3) of a body;
-        ``placed``: its placement and B-rep (None without); ``occurrence``: its occurrence's
-        ``physical_properties`` and their key (real exports often carry them there only, the
-        centre of mass in the root frame), used where the body's own say nothing; then the B-rep,
-        then the .obj mesh."""
-        key = f"bodies.{body_id}"
-        placement, shape = placed
-        props = self.obj(body.get("physical_properties"), f"{key}.physical_properties")
-        volume, com, box = self.json_props(body, props, key)
-        own, okey = occurrence
-        if own and (volume is None or com is None):
-            volume, com, box = _merge((volume, com, box), self.own_props(own, placement, okey))
-            props = own | props  # its density and mass too, where the body has none
-        if shape is not None and (volume is None or com is None or box is None):
-            volume, com, box = _merge((volume, com, box), _shape_props(shape))
-        if volume is None or com is None or box is None:
-            volume, com, box = _merge((volume, com, box), self.mesh_props(body, body_id))
-        found = {"volume": volume, "centre of mass": com, "bbox": box}
-        if missing := [name for name, value in found.items() if value is None]:
-            self.warnings.append(f"{path}: no {', '.join(missing)} in JSON or .obj mesh; estimated")
-        com = com if com is not None else (np.mean(box, axis=0) if box is not None else np.zeros(3))
-        lo, hi = _box_to_root(placement, *(box or (com, com)))
-        geometry = RawGeometry(volume or 0.0, (placement @ np.append(com, 1.0))[:3], lo, hi)
-        return (geometry, *self.material(body, props, key))
-
-    def material(
-        self, body: dict[str, Any], props: dict[str, Any], key: str
-    ) -> tuple[str | None, float | None]:
-        """Material name and density (kg/m^3) of a body, if the JSON has them."""
-        material = body.get("material")
-        if not isinstance(material, str):
-            material = self.obj(material, f"{key}.material").get("name")
-        density, mass, volume = props.get("density"), props.get("mass"), props.get("volume")
-        if density is not None:
-            density = self.num(density, f"{key}.physical_properties.density") / self.scale**3
-        elif mass is not None and volume is not None and self.num(volume, f"{key}.volume") > 0:
-            density = self.num(mass, f"{key}.mass") / (abs(self.num(volume, f"{key}.volume")) * self.scale**3)
-        return _text(material), density
-
-    def json_props(self, body: dict[str, Any], props: dict[str, Any], key: str) -> _Props:
-        """Volume (m^3), centre of mass and bbox (m, body frame) carried by the JSON."""
-        pkey = f"{key}.physical_properties"
-        volume, com = props.get("volume"), props.get("center_of_mass")
-        box = body.get("bounding_box", props.get("bounding_box"))
-        return (
-            None if volume is None else abs(self.num(volume, f"{pkey}.volume")) * self.scale**3,
-            None if com is None else self.vec(com, f"{pkey}.center_of_mass", self.scale),
-            None if box is None else self.box(box, f"{key}.bounding_box"),
-        )
-
     def occurrence_props(self, occ_id: str) -> dict[str, Any]:
         """An occurrence's ``physical_properties`` ({} if it has none)."""
         key = f"occurrences.{occ_id}.physical_properties"
         return self.obj(self.occurrence(occ_id, "occurrences").get("physical_properties"), key)
-
-    def own_props(self, own: dict[str, Any], placement: _Vec, key: str) -> _Props:
-        """Volume (m^3) and centre of mass (m, body frame) from an occurrence's properties, whose
-        centre of mass is in the root frame (as the Fusion API gives an occurrence's)."""
-        volume, com = own.get("volume"), own.get("center_of_mass")
-        root = (
-            None
-            if com is None
-            else self.vec(com, "occurrence physical_properties.center_of_mass", self.scale)
-        )
-        body = None if root is None else (np.linalg.inv(placement) @ np.append(root, 1.0))[:3]
-        size = None if volume is None else abs(self.num(volume, f"{key}.volume"))
-        return (None if size is None else size * self.scale**3, body, None)
-
-    def box(self, value: Any, key: str) -> _Box:
-        """A Fusion BoundingBox3D {min_point, max_point} in metres."""
-        box = self.obj(value, key)
-        lo = self.vec(box.get("min_point"), f"{key}.min_point", self.scale)
-        hi = self.vec(box.get("max_point"), f"{key}.max_point", self.scale)
-        return np.minimum(lo, hi), np.maximum(lo, hi)
-
-    def mesh_props(self, body: dict[str, Any], body_id: str) -> _Props:
-        """Volume, centre of mass and bounds (m, body frame) of the .obj mesh beside the JSON."""
-        file = body_file(self.folder, body, body_id, "obj")
-        return (None, None, None) if file is None else mesh_props(file, self.scale, self.warnings)
-
-    def shape(self, body: dict[str, Any], body_id: str) -> tuple[Any, list[Any] | None] | None:
-        """The body's solid (mm, body frame) and, for one made from a mesh, its fitted cylinders:
-        from its ``.step`` file beside the JSON, else its closed ``.obj`` mesh; read once for all
-        its occurrences; None where there is neither."""
-        if body_id not in self.shapes:
-            step, obj = (body_file(self.folder, body, body_id, kind) for kind in ("step", "obj"))
-            if step is not None:
-                self.shapes[body_id] = read_body_step(step), None
-            else:
-                self.shapes[body_id] = None if obj is None else mesh_solid(obj, self.scale)
-        return self.shapes[body_id]
 
     def occurrence(self, occ_id: Any, key: str) -> dict[str, Any]:
         """The occurrence ``occ_id``; a CadError naming ``key`` if there is none."""
@@ -427,25 +333,6 @@ class _Reader:
         if length < 1e-12:
             raise self.fail(f"{key} is a zero vector")
         return vector / length
-
-
-def _merge(first: _Props, second: _Props) -> _Props:
-    """``first``'s values where present, ``second``'s elsewhere."""
-    volume, com, box = first
-    return second[0] if volume is None else volume, second[1] if com is None else com, box or second[2]
-
-
-def _shape_props(shape: Any) -> _Props:
-    """Volume (m^3), centre of mass and box (m) of a B-rep in its own frame."""
-    from roboasm.design.geometry import shape_props
-
-    g = shape_props(shape)
-    return g.volume, g.center_of_mass, (g.bbox_min, g.bbox_max)
-
-
-def _box_to_root(placement: _Vec, lo: _Vec, hi: _Vec) -> _Box:
-    """Root-frame axis-aligned box around the eight transformed corners of a body-frame box."""
-    return moved(lo, hi, placement)
 
 
 def _segment(value: Any) -> str | None:
