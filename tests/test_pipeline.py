@@ -58,7 +58,7 @@ def test_the_truck_runs_offline_to_a_verified_program(
     scripts = sorted((out / "scripts").glob("s*.py"))
     assert len(scripts) == len(plan) >= 40
     compile((out / "program.py").read_text(), "program.py", "exec")
-    assert len(list((out / "pictures").glob("s*.png"))) == len(plan)
+    assert len(list((out / "pictures").glob("s*.png"))) == 2 * len(plan)  # overview and close-up
     assert replay_run(out).ok
 
 

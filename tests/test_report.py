@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from roboasm.api.types import Via
-from roboasm.export.pictures import INITIAL, PictureError, render_steps
+from roboasm.export.pictures import CLOSE_UP, INITIAL, PictureError, close_up, render_steps
 from roboasm.export.report import BUILTIN_SENTENCE, ReportPaths, write_report
 from roboasm.planner import NOTICE
 from roboasm.records import RunRecord
@@ -148,10 +148,11 @@ def test_the_html_is_self_contained_escaped_and_well_formed(
     parser.close()
     assert parser.stack == []
     images = [attrs["src"] or "" for tag, attrs in parser.seen if tag == "img"]
-    assert len(images) == len(verified.verified()) + 1
+    assert len(images) == 2 * len(verified.verified()) + 1  # overview and close-up per subtask
     assert all(src.startswith("data:image/png;base64,") for src in images)
     for step in verified.verified():
         assert f'alt="the cell after {step.subtask.id}"' in page
+        assert f'alt="where {step.subtask.id} happened, close up"' in page
     assert "no_such_command(1 &lt; 2, &#39;&lt;b&gt;&#39;)" in page
     assert "failed at run (NameNotFoundError)" in page, "the failure's kind, from the record's data"
     assert "1 < 2" not in page and "<b>" not in page
@@ -170,11 +171,52 @@ def test_the_html_of_a_stopped_run(stopped: RunRecord, stopped_report: ReportPat
 def test_pictures_decode_and_differ_between_states(built: Built, verified_report: ReportPaths) -> None:
     folder = verified_report.markdown.parent / "pictures"
     names = sorted(p.name for p in folder.iterdir())
-    assert names == sorted([f"{INITIAL}.png"] + [f"{s.subtask.id}.png" for s in built.steps])
+    steps = [s.subtask.id for s in built.steps]
+    assert names == sorted([f"{INITIAL}.png"] + [f"{k}{e}.png" for k in steps for e in ("", CLOSE_UP)])
     decoded = {p.stem: _decode_png(p.read_bytes()) for p in folder.iterdir()}
     assert all(w == SIZE[0] and h == SIZE[1] for w, h, _ in decoded.values())
     assert decoded[INITIAL][2] != decoded["s01"][2], "the tool change shows"
     assert decoded["s01"][2] != decoded["s02"][2], "the pick shows"
+
+
+def _pixels_of(built: Built, state: dict[str, object], part: str, camera: object) -> int:
+    """How many pixels of a 320 x 240 picture from ``camera`` show ``part`` (MuJoCo segmentation)."""
+    import mujoco
+
+    from roboasm.workcell.cell import Cell
+    from roboasm.workcell.state import CellState
+
+    cell = Cell(built.layout)
+    cell.apply(CellState.model_validate(state))
+    model = cell.model
+    renderer = mujoco.Renderer(model, SIZE[1], SIZE[0])
+    try:
+        renderer.enable_segmentation_rendering()
+        option = mujoco.MjvOption()
+        option.geomgroup[:] = (1, 1, 1, 0, 0, 0)
+        mujoco.mj_camlight(model, cell.data)
+        renderer.update_scene(
+            cell.data,
+            camera=close_up(cell, camera) if not isinstance(camera, str) else camera,
+            scene_option=option,
+        )
+        seg = renderer.render()
+    finally:
+        renderer.close()
+    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"part/{part}")
+    geoms = {g for g in range(model.ngeom) if model.geom_bodyid[g] == body}
+    ids, kinds = seg[..., 0], seg[..., 1]
+    return int(sum(((ids == g) & (kinds == int(mujoco.mjtObj.mjOBJ_GEOM))).sum() for g in geoms))
+
+
+def test_a_close_up_shows_the_subtasks_part_far_larger_than_the_overview(built: Built) -> None:
+    """The overview shows the picked part as a few pixels; its close-up makes it the subject."""
+    step = next(s for s in built.steps if s.subtask.behavior.value == "Pick" and s.state_after)
+    assert step.subtask.part is not None and step.state_after is not None
+    part = step.subtask.part
+    overview = _pixels_of(built, step.state_after, part, "overview")
+    near = _pixels_of(built, step.state_after, part, step.subtask)
+    assert near >= 10 * max(overview, 1) and near >= 0.02 * SIZE[0] * SIZE[1], (overview, near)
 
 
 def test_rendering_is_optional(

@@ -1,4 +1,10 @@
-"""Pictures of the cell for a run report: one PNG per verified subtask, in the state it left.
+"""Pictures of the cell for a run report: per verified subtask, in the state it left, an overview
+and a close-up of where it happened.
+
+The close-up looks at the subtask's part (its box centre), else the TCP of the subtask's tool or
+robot, from the overview's side and 30 degrees above, from far enough that the part's box
+spans a third of the picture's height. Robot parts and tools stay in view around small parts
+(never nearer than 12 cm).
 
 One MuJoCo model and one offscreen renderer serve every picture (the renderer's GL context is what
 costs time to make); each state is written into the model, the scene is updated and rendered.
@@ -8,6 +14,7 @@ Rendering is optional: without a headless GL backend (EGL, or OSMesa with ``MUJO
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -19,12 +26,13 @@ from pydantic import ValidationError
 
 from roboasm.errors import RoboasmError, valid_names
 from roboasm.records import RunRecord
+from roboasm.types import Subtask
 from roboasm.workcell.cell import Cell
 from roboasm.workcell.layout import Layout
 from roboasm.workcell.render import write_png
 from roboasm.workcell.state import CellState
 
-__all__ = ["INITIAL", "PictureError", "render_steps"]
+__all__ = ["CLOSE_UP", "INITIAL", "PictureError", "close_up", "render_steps"]
 
 INITIAL = "initial"
 """The key (and file stem) of the picture of the cell before the first subtask."""
@@ -34,6 +42,18 @@ _GEOM_GROUPS = (1, 1, 1, 0, 0, 0)
 
 
 _MAX_SIDE = 4096
+
+CLOSE_UP = "-close"
+"""The suffix of a step's close-up picture key (and file stem): ``s03-close``."""
+_SPAN = 1 / 3
+"""The part's box spans this much of the close-up's height."""
+_NEAREST = 0.12
+"""No nearer (m): the gripper holding a small part stays in the picture."""
+_TOOL_SIZE = 0.12
+"""What is framed at a TCP (m): a tool, the default rack's largest body being 12 cm long."""
+_AZIMUTH, _ELEVATION = 90.0, -30.0
+"""From the front, where the overview camera stands (-y), 30 degrees above: MuJoCo's free camera
+angles (degrees)."""
 
 
 class PictureError(RoboasmError):
@@ -60,12 +80,49 @@ def render_steps(
     _check_camera(cell.model, camera)
     folder.mkdir(parents=True, exist_ok=True)
     paths: dict[str, Path] = {}
+    subtasks = {s.subtask.id: s.subtask for s in record.steps}
     with _renderer(cell.model, size) as draw:
         for key, data in states.items():
             cell.apply(_state(key, data))
             paths[key] = folder / f"{key}.png"
             write_png(paths[key], draw(cell.data, camera))
+            if key in subtasks:
+                paths[key + CLOSE_UP] = folder / f"{key}{CLOSE_UP}.png"
+                write_png(paths[key + CLOSE_UP], draw(cell.data, close_up(cell, subtasks[key])))
     return paths
+
+
+def close_up(cell: Cell, subtask: Subtask) -> Any:
+    """A MuJoCo free camera (``mujoco.MjvCamera``) on where ``subtask`` happened, in the cell's
+    present state: its part's box centre, else its tool's or robot's TCP."""
+    import mujoco
+
+    at, size = _focus(cell, subtask)
+    camera = mujoco.MjvCamera()
+    camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+    camera.lookat[:] = at
+    fovy = math.radians(float(cell.model.vis.global_.fovy))
+    camera.distance = max(_NEAREST, size / _SPAN / (2 * math.tan(fovy / 2)))
+    camera.azimuth, camera.elevation = _AZIMUTH, _ELEVATION
+    return camera
+
+
+def _focus(cell: Cell, subtask: Subtask) -> tuple[NDArray[np.float64], float]:
+    """The point to look at (world, m) and the size (m) to frame."""
+    if subtask.part is not None and subtask.part in cell.state.parts:
+        part = cell.layout.assembly.part(subtask.part)
+        lo, hi = np.asarray(part.bbox.min), np.asarray(part.bbox.max)
+        centre = np.linalg.inv(part.pose.matrix()) @ np.append((lo + hi) / 2, 1.0)
+        return (cell.part_pose(subtask.part) @ centre)[:3], float(np.linalg.norm(hi - lo))
+    tool = subtask.tool or _mounted(cell, subtask.robot)
+    if tool is not None:
+        return cell.tcp(tool)[:3, 3], _TOOL_SIZE
+    robot = subtask.robot or next(iter(cell.state.joints))
+    return cell.flange(robot)[:3, 3], _TOOL_SIZE
+
+
+def _mounted(cell: Cell, robot: str | None) -> str | None:
+    return next((t for t, place in cell.state.tools.items() if robot and place.robot == robot), None)
 
 
 def _states(record: RunRecord) -> dict[str, dict[str, Any]]:
@@ -114,8 +171,8 @@ def _renderer(model: Any, size: tuple[int, int]) -> Iterator[Any]:
     option = mujoco.MjvOption()
     option.geomgroup[:] = _GEOM_GROUPS
 
-    def draw(data: Any, camera: str) -> NDArray[np.uint8]:
-        """Render ``data`` from ``camera``."""
+    def draw(data: Any, camera: Any) -> NDArray[np.uint8]:
+        """Render ``data`` from ``camera`` (a camera name, or a ``mujoco.MjvCamera``)."""
         mujoco.mj_camlight(model, data)  # mj_kinematics leaves camera poses stale
         renderer.update_scene(data, camera=camera, scene_option=option)
         return np.asarray(renderer.render(), dtype=np.uint8)

@@ -50,6 +50,9 @@ BUILTIN_SENTENCE = (
 
 _PNG = b"\x89PNG\r\n\x1a\n"
 _INITIAL = "initial"
+_CLOSE_UP = "-close"
+"""The picture keys :mod:`roboasm.export.pictures` writes (``INITIAL``, step id + ``CLOSE_UP``):
+the report reads them without importing the simulation."""
 
 
 @dataclass(frozen=True)
@@ -212,6 +215,11 @@ def _step_view(
         "script": step.script if step is not None and step.script else "",
         "log": _log_summary(log),
         "picture": _picture(subtask.id, folder, pictures, f"the cell after {subtask.id}")
+        if verified
+        else None,
+        "close_up": _picture(
+            subtask.id + _CLOSE_UP, folder, pictures, f"where {subtask.id} happened, close up"
+        )
         if verified
         else None,
         "wants_picture": verified,
