@@ -3,6 +3,9 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+# The browser the page tests drive (through Playwright): Debian's Chromium, as a prebuilt download
+# cannot be fetched here.
+CHROMIUM := /usr/bin/chromium
 
 .PHONY: demo test lint types unit example clean
 
@@ -17,7 +20,11 @@ demo: $(STAMP)
 	$(BIN)/roboasm run examples/skateboard_truck --task "Assemble the skateboard truck"
 
 ## Install everything and run the whole test suite: lint, format, types, tests.
-test: $(STAMP) lint types unit
+test: $(STAMP) $(CHROMIUM) lint types unit
+
+$(CHROMIUM):
+	apt-get install -y --no-install-recommends chromium \
+	  || (apt-get update && apt-get install -y --no-install-recommends chromium)
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples
@@ -26,7 +33,7 @@ lint: $(STAMP)
 types: $(STAMP)
 	$(BIN)/mypy
 
-unit: $(STAMP)
+unit: $(STAMP) $(CHROMIUM)
 	$(BIN)/pytest -n 2 -q
 
 ## Regenerate the bundled designs, truck and pulley block (STEP, assembly.json, meshes, collision pieces).

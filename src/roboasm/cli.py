@@ -211,7 +211,10 @@ def init(cad: Path, out: Path | None, workcell: Path | None) -> None:
     "--record", type=click.Path(path_type=Path), default=None, help="Record every exchange to a cassette."
 )
 @click.option(
-    "--pictures/--no-pictures", default=True, show_default=True, help="Render the cell after each subtask."
+    "--pictures/--no-pictures",
+    default=True,
+    show_default=True,
+    help="Render the cell after each subtask, and write the run's 3D view (view/index.html).",
 )
 def run(  # noqa: PLR0917
     design: Path,
@@ -308,6 +311,33 @@ def replay_command(run_: str) -> None:
     for line in outcome.lines():
         click.echo(line)
     sys.exit(0 if outcome.ok else 1)
+
+
+@cli.command("view")
+@click.argument("run_", metavar="RUN")
+@click.option("--out", type=click.Path(path_type=Path), default=None, help="Default: RUN/view.")
+@click.option("--serve", is_flag=True, help="Then serve it on 127.0.0.1 until interrupted.")
+def view_command(run_: str, out: Path | None, serve: bool) -> None:
+    """Write RUN's 3D view: one self-contained page (index.html) that plays the verified motion."""
+    from roboasm.pipeline.jobs import view_run
+
+    page = view_run(run_, out)
+    click.echo(str(page))
+    if serve:
+        _serve(page)
+
+
+def _serve(page: Path) -> None:
+    """Serve the page's folder on 127.0.0.1 (a free port) until Ctrl-C."""
+    import contextlib
+    import functools
+    from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
+
+    handler = functools.partial(SimpleHTTPRequestHandler, directory=str(page.parent))
+    with ThreadingHTTPServer(("127.0.0.1", 0), handler) as server:
+        click.echo(f"serving http://127.0.0.1:{server.server_address[1]}/{page.name} (Ctrl-C stops)")
+        with contextlib.suppress(KeyboardInterrupt):
+            server.serve_forever()
 
 
 @cli.command("export")

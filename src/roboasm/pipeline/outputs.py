@@ -83,14 +83,24 @@ def _report(record: RunRecord, layout: Layout, folder: Path, pictures: bool) -> 
 
     notes: list[str] = []
     images, why = None, "" if pictures else "turned off (--no-pictures)"
+    extra = _cycle_times(record, layout)
     if pictures:
         try:
             images = render_steps(record, layout, folder / "pictures")
         except PictureError as exc:
             why = str(exc)
             notes.append(f"no pictures: {exc}")
-    paths = write_report(record, folder, images, pictures_error=why, extra=_cycle_times(record, layout))
+        extra.append(("3D view", _view(record, layout, folder)))
+    paths = write_report(record, folder, images, pictures_error=why, extra=extra)
     return paths.html, notes
+
+
+def _view(record: RunRecord, layout: Layout, folder: Path) -> str:
+    """Write the run's 3D view beside the report; how the report names it."""
+    from roboasm.export.view import write_view
+
+    page = write_view(record, layout, folder / "view")
+    return f"{page.relative_to(folder).as_posix()} (open it in a browser; `roboasm view --serve` serves it)"
 
 
 def _cycle_times(record: RunRecord, layout: Layout) -> list[tuple[str, str]]:
