@@ -13,14 +13,12 @@ import numpy as np
 import pytest
 
 from roboasm.api.errors import CollisionError, MotionError
-from roboasm.export.urscript import export_urscript
-from roboasm.records import RunRecord, StepRecord
 from roboasm.types import Behavior, Pose, Subtask
 from roboasm.workcell import motion
 from roboasm.workcell.layout import Layout
 from roboasm.workcell.sim import Simulation
 
-from .urscript_parse import parse
+from .urscript_parse import exported
 
 ROBOT = "robot_left"
 DOWN = (0.0, 1.0, 0.0, 0.0)
@@ -105,16 +103,7 @@ def test_the_urscript_of_a_branch_change_goes_to_the_lines_start_then_along_it(l
     entry = sim.log[-1]
     assert entry.via and entry.via[-1].blend == 0.0
     step = Subtask(id="s01", behavior=Behavior("Insert"), description="down", robot=ROBOT)
-    record = RunRecord(
-        run_id="branch",
-        design=str(layout.folder),
-        task="insert",
-        llm="builtin",
-        plan=[step],
-        initial_state=initial.model_dump(mode="json"),
-        steps=[StepRecord(subtask=step, position=0, status="verified", log=[entry])],
-    )
-    program = parse(export_urscript(record, layout).programs[ROBOT])
+    program = exported(layout, initial, step, entry)
     moves = [s for s in program.of("movej") if s.log == entry.index]
     assert [s.values for s in moves] == [pytest.approx(v.joints, abs=1e-7) for v in entry.via]
     assert [s for s in program.of("movel") if s.log == entry.index]

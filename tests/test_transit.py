@@ -13,14 +13,12 @@ import numpy as np
 import pytest
 
 from roboasm.api.errors import CollisionError, PlanningError
-from roboasm.export.urscript import export_urscript
-from roboasm.records import RunRecord, StepRecord
 from roboasm.types import Behavior, Pose, Subtask
 from roboasm.workcell import kinematics, motion
 from roboasm.workcell.layout import Layout
 from roboasm.workcell.sim import Simulation
 
-from .urscript_parse import parse
+from .urscript_parse import exported
 
 DOWN = (0.0, 1.0, 0.0, 0.0)
 """TCP z axis pointing down."""
@@ -152,16 +150,7 @@ def test_urscript_of_a_planned_move_replays_its_via_points(parked: Simulation, l
     parked.workcell.robot("robot_right").move_to(BESIDE)
     entry = parked.log[-1]
     step = Subtask(id="s01", behavior=Behavior("Move"), description="move beside", robot="robot_right")
-    record = RunRecord(
-        run_id="planned",
-        design=str(layout.folder),
-        task="move",
-        llm="builtin",
-        plan=[step],
-        initial_state=initial.model_dump(mode="json"),
-        steps=[StepRecord(subtask=step, position=0, status="verified", log=[entry])],
-    )
-    program = parse(export_urscript(record, layout).programs["robot_right"])
+    program = exported(layout, initial, step, entry)
     moves = [s for s in program.of("movej") if s.log == entry.index]
     assert [s.values for s in moves[:-1]] == [pytest.approx(v.joints, abs=1e-7) for v in entry.via]
     assert [s.r for s in moves[:-1]] == [pytest.approx(v.blend) for v in entry.via]

@@ -12,11 +12,12 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Program", "Statement", "parse", "pose_matrix", "target"]
+__all__ = ["Program", "Statement", "exported", "parse", "pose_matrix", "target"]
 
 Mat = NDArray[np.float64]
 
@@ -139,3 +140,21 @@ def target(program: Program, statement: Statement) -> Mat:
     if statement.frame is None:
         return rel
     return pose_matrix(program.frames[statement.frame]) @ rel
+
+
+def exported(layout: Any, initial: Any, subtask: Any, entry: Any) -> Program:
+    """The URScript of one verified subtask whose motion log is ``entry``, from state ``initial``,
+    parsed: the program of the subtask's robot."""
+    from roboasm.export.urscript import export_urscript
+    from roboasm.records import RunRecord, StepRecord
+
+    record = RunRecord(
+        run_id="one-step",
+        design=str(layout.folder),
+        task=subtask.description,
+        llm="builtin",
+        plan=[subtask],
+        initial_state=initial.model_dump(mode="json"),
+        steps=[StepRecord(subtask=subtask, position=0, status="verified", log=[entry])],
+    )
+    return parse(export_urscript(record, layout).programs[subtask.robot])
