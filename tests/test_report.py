@@ -276,3 +276,46 @@ def test_planned_moves_are_named_with_their_via_points(verified: RunRecord, tmp_
     )
     plain = write_report(unplanned, tmp_path / "plain").markdown.read_text(encoding="utf-8")
     assert "planned around obstacles" not in plain
+
+
+def test_a_failed_attempts_collision_is_pictured_with_the_pair_in_magenta(
+    built: Built, verified: RunRecord, tmp_path: Path
+) -> None:
+    """An attempt that collided gets a picture: the cell as its subtask started, the robot at the
+    joints the error names, the colliding pair drawn magenta; the report shows it with the attempt."""
+    import numpy as np
+
+    from roboasm.api.errors import CollisionError
+    from roboasm.workcell.sim import Simulation
+    from roboasm.workcell.state import CellState
+
+    step = verified.steps[1]
+    sim = Simulation(built.layout)
+    sim.restore(CellState.model_validate(verified.steps[0].state_after))
+    arm = sim.workcell.robot("robot_right")
+    low = list(arm.joints())
+    low[1] += 1.2  # the shoulder drops the arm onto the table
+    with pytest.raises(CollisionError) as caught:
+        arm.move_joints(low)
+    failure = {"stage": "run", "kind": "CollisionError", "message": str(caught.value), "line": 3}
+    failure["fields"] = caught.value.fields()
+    failed = step.attempts[0].model_copy(update={"passed": False, "stage": "run", "failure": failure})
+    record = verified.model_copy(
+        update={
+            "steps": [verified.steps[0], step.model_copy(update={"attempts": [failed]}), *verified.steps[2:]]
+        }
+    )
+    pictures = render_steps(record, built.layout, tmp_path / "pictures", size=SIZE)
+    key = f"{step.subtask.id}-a{failed.attempt}"
+    _, _, raw = _decode_png(pictures[key].read_bytes())
+    rgb = (
+        np.frombuffer(raw, dtype=np.uint8)
+        .reshape(SIZE[1], 1 + 3 * SIZE[0])[:, 1:]
+        .reshape(SIZE[1], SIZE[0], 3)
+    )
+    magenta = (rgb[..., 0] > 120) & (rgb[..., 1] < 60) & (rgb[..., 2] > 120)
+    assert magenta.mean() > 0.02, "the pair is drawn magenta"
+    plain = render_steps(verified, built.layout, tmp_path / "plain", size=SIZE)
+    assert not any(k.endswith("-a1") for k in plain), "only a collision gets a picture"
+    page = write_report(record, tmp_path, pictures).html.read_text(encoding="utf-8")
+    assert "where it collided, the pair in magenta" in page

@@ -32,7 +32,7 @@ from roboasm.workcell.layout import Layout
 from roboasm.workcell.render import write_png
 from roboasm.workcell.state import CellState
 
-__all__ = ["CLOSE_UP", "INITIAL", "PictureError", "close_up", "render_steps"]
+__all__ = ["CLOSE_UP", "INITIAL", "PictureError", "close_up", "failure_key", "render_steps"]
 
 INITIAL = "initial"
 """The key (and file stem) of the picture of the cell before the first subtask."""
@@ -51,6 +51,8 @@ _NEAREST = 0.12
 """No nearer (m): the gripper holding a small part stays in the picture."""
 _TOOL_SIZE = 0.12
 """What is framed at a TCP (m): a tool, the default rack's largest body being 12 cm long."""
+_MARKED = (0.95, 0.0, 0.95, 1.0)
+"""The colour a colliding pair is drawn in: magenta, which nothing in the cell is (the tray is red)."""
 _AZIMUTH, _ELEVATION = 90.0, -30.0
 """From the front, where the overview camera stands (-y), 30 degrees above: MuJoCo's free camera
 angles (degrees)."""
@@ -89,7 +91,64 @@ def render_steps(
             if key in subtasks:
                 paths[key + CLOSE_UP] = folder / f"{key}{CLOSE_UP}.png"
                 write_png(paths[key + CLOSE_UP], draw(cell.data, close_up(cell, subtasks[key])))
+        for key, (state, fields) in _collisions(record).items():
+            paths[key] = folder / f"{key}.png"
+            write_png(paths[key], _collision_picture(cell, draw, _state(key, state), fields))
     return paths
+
+
+def failure_key(step: str, attempt: int) -> str:
+    """The picture key (and file stem) of a failed attempt's collision: ``s03-a1``."""
+    return f"{step}-a{attempt}"
+
+
+def _collisions(record: RunRecord) -> dict[str, tuple[dict[str, Any], dict[str, Any]]]:
+    """Picture key -> (the cell state the subtask started from, the collision's fields), for each
+    attempt that failed on a collision whose robot and joints it names."""
+    out: dict[str, tuple[dict[str, Any], dict[str, Any]]] = {}
+    before = record.initial_state
+    for step in record.steps:
+        for a in step.attempts:
+            fields = (a.failure or {}).get("fields") or {}
+            if before is not None and {"robot", "joints", "body_a", "body_b"} <= set(fields):
+                out[failure_key(step.subtask.id, a.attempt)] = (before, fields)
+        if step.status == "verified" and step.state_after is not None:
+            before = step.state_after
+    return out
+
+
+def _collision_picture(cell: Cell, draw: Any, state: CellState, fields: dict[str, Any]) -> NDArray[np.uint8]:
+    """The cell as the subtask started, the failing robot at the joints where it collided, the
+    colliding pair drawn magenta, seen close up between the two."""
+    import mujoco
+
+    robot, joints = str(fields["robot"]), tuple(float(v) for v in fields["joints"])
+    cell.apply(state.model_copy(update={"joints": state.joints | {robot: joints}}))
+    m = cell.model
+    geoms = [g for name in (fields["body_a"], fields["body_b"]) for g in _geoms_of(m, str(name))]
+    saved = m.geom_rgba[geoms].copy(), m.geom_matid[geoms].copy()
+    m.geom_rgba[geoms], m.geom_matid[geoms] = _MARKED, -1
+    try:
+        camera = mujoco.MjvCamera()
+        camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+        camera.lookat[:] = np.mean([cell.data.geom_xpos[g] for g in geoms], axis=0) if geoms else (0, 0, 0)
+        fovy = math.radians(float(m.vis.global_.fovy))
+        camera.distance = max(_NEAREST, _TOOL_SIZE * 2 / _SPAN / (2 * math.tan(fovy / 2)))
+        camera.azimuth, camera.elevation = _AZIMUTH, _ELEVATION
+        return np.asarray(draw(cell.data, camera))
+    finally:
+        m.geom_rgba[geoms], m.geom_matid[geoms] = saved
+
+
+def _geoms_of(m: Any, name: str) -> list[int]:
+    """The visual geoms of body ``name``, or the geom of that name (the table is one)."""
+    import mujoco
+
+    body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+    if body >= 0:
+        return [g for g in range(m.ngeom) if m.geom_bodyid[g] == body and m.geom_group[g] <= 2]
+    geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, name)
+    return [geom] if geom >= 0 else []
 
 
 def close_up(cell: Cell, subtask: Subtask) -> Any:

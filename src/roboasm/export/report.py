@@ -51,8 +51,8 @@ BUILTIN_SENTENCE = (
 _PNG = b"\x89PNG\r\n\x1a\n"
 _INITIAL = "initial"
 _CLOSE_UP = "-close"
-"""The picture keys :mod:`roboasm.export.pictures` writes (``INITIAL``, step id + ``CLOSE_UP``):
-the report reads them without importing the simulation."""
+"""The picture keys :mod:`roboasm.export.pictures` writes (``INITIAL``, step id + ``CLOSE_UP``,
+``failure_key``: ``s03-a1``): the report reads them without importing the simulation."""
 
 
 @dataclass(frozen=True)
@@ -211,7 +211,10 @@ def _step_view(
         "behavior": subtask.behavior.value,
         "description": subtask.description,
         "status": _status(step),
-        "attempts": [_attempt_view(a) for a in (step.attempts if step else [])],
+        "attempts": [
+            _attempt_view(a, _picture(f"{subtask.id}-a{a.attempt}", folder, pictures, _collided(a)))
+            for a in (step.attempts if step else [])
+        ],
         "script": step.script if step is not None and step.script else "",
         "log": _log_summary(log),
         "picture": _picture(subtask.id, folder, pictures, f"the cell after {subtask.id}")
@@ -235,9 +238,16 @@ def _log_summary(log: list[LogEntry]) -> str:
     return f"{len(log)} commands ({sum(e.result == 'error' for e in log)} errors{around})"
 
 
-def _attempt_view(a: AttemptRecord) -> dict[str, Any]:
-    """One attempt: its verdict, feedback, tokens, cost and seconds (and its script if it failed)."""
+def _collided(a: AttemptRecord) -> str:
+    fields = (a.failure or {}).get("fields") or {}
+    return f"attempt {a.attempt}: {fields.get('body_a')} against {fields.get('body_b')}, in magenta"
+
+
+def _attempt_view(a: AttemptRecord, picture: dict[str, str] | None = None) -> dict[str, Any]:
+    """One attempt: its verdict, feedback, tokens, cost and seconds (and its script and the
+    picture of its collision if it failed)."""
     return {
+        "picture": picture,
         "number": a.attempt,
         "verdict": "passed" if a.passed else f"failed at {a.stage}" + _kind(a),
         "stage": a.stage,
