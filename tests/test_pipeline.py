@@ -356,3 +356,39 @@ def test_a_replaced_step_and_the_steps_after_it_are_told_the_steps_before_them(t
     pipeline.replace(step.subtask.id, step.script or "")
     assert len(pipeline.jobs) == len(record.plan) - 3
     assert all(list(job.before) == record.plan[:k] for k, job in pipeline.jobs.items())
+
+
+def test_with_vision_a_collision_goes_back_with_its_picture(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``--vision``: the retry after a collision carries the picture of it as an image part (a PNG
+    of the cell); without it, no request carries a picture."""
+    monkeypatch.setenv("OPENAI_API_KEY", "test-key")
+    options = FAST.model_copy(update={"max_attempts": 2, "vision": True})
+    outcome, server = _run_on_the_wire(_Model(blocking=True), tmp_path / "seen", options)
+    assert outcome.ok, outcome.record.stop_reason
+    pictures = [
+        part["image_url"]["url"]
+        for request in server.log
+        for m in request["body"]["messages"]
+        if isinstance(m["content"], list)
+        for part in m["content"]
+        if part.get("type") == "image_url"
+    ]
+    assert pictures and all(p.startswith("data:image/png;base64,iVBORw0KGgo") for p in pictures)
+    collided = next(
+        a
+        for s in outcome.record.steps
+        for a in s.attempts
+        if a.failure and a.failure["kind"] == "CollisionError"
+    )
+    retry = next(s for s in outcome.record.steps if collided in s.attempts).attempts[collided.attempt]
+    assert [m.images for m in retry.messages if m.images], "the stored retry keeps the picture it sent"
+    _, plain = _run_on_the_wire(
+        _Model(blocking=True), tmp_path / "blind", options.model_copy(update={"vision": False})
+    )
+    assert not any(
+        isinstance(m["content"], list) and any(p.get("type") == "image_url" for p in m["content"])
+        for r in plain.log
+        for m in r["body"]["messages"]
+    )

@@ -216,6 +216,11 @@ def init(cad: Path, out: Path | None, workcell: Path | None) -> None:
     show_default=True,
     help="Render the cell after each subtask, and write the run's 3D view (view/index.html).",
 )
+@click.option(
+    "--vision",
+    is_flag=True,
+    help="Send a failed attempt's collision picture to the model with its error (models that can see).",
+)
 def run(  # noqa: PLR0917
     design: Path,
     task: str,
@@ -229,6 +234,7 @@ def run(  # noqa: PLR0917
     out: Path | None,
     record: Path | None,
     pictures: bool,
+    vision: bool,
 ) -> None:
     """Plan TASK on DESIGN, write and verify a script per subtask, and leave the verified program."""
     from roboasm.pipeline.budget import RunOptions
@@ -242,6 +248,7 @@ def run(  # noqa: PLR0917
         max_seconds=max_seconds,
         parallel=parallel,
         pictures=pictures,
+        vision=vision,
     )
     outcome = start_run(design, task, llm, out, options, record=record, progress=_say)
     for line in outcome.lines():

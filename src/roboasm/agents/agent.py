@@ -46,9 +46,10 @@ class Agent:
         self.aliases = aliases or Aliases({})
         self.usage: list[Usage] = []
 
-    def ask(self, prompt: str) -> Reply:
-        """Append ``prompt``, send the whole history, append and return the (revealed) reply."""
-        self.history.runtime.append(Message(role="user", content=prompt))
+    def ask(self, prompt: str, images: tuple[str, ...] = ()) -> Reply:
+        """Append ``prompt`` (with ``images``, base64 PNGs), send the whole history, append and
+        return the (revealed) reply."""
+        self.history.runtime.append(Message(role="user", content=prompt, images=images))
         sent = [
             m.model_copy(update={"content": self.aliases.hide(m.content)}) for m in self.history.messages()
         ]

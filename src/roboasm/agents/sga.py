@@ -52,6 +52,8 @@ class Judgement:
     stage: str
     failure: Failure | None = None
     script: str | None = None
+    picture: str | None = None
+    """The failure as a picture (base64 PNG), for a model that can see (``--vision``)."""
 
     @property
     def feedback(self) -> str:
@@ -142,8 +144,10 @@ class ScriptGenerationAgent:
         return self.agent.ask(prompt + (f"\n{note}\n" if note else ""))
 
     def revise(self, attempt: int, verdict: Judgement) -> Reply:
-        """Show the error of ``attempt`` and ask for the whole corrected script."""
-        return self.agent.ask(render("sga_feedback.j2", attempt=attempt, failure=verdict.failure))
+        """Show the error of ``attempt`` (and its picture, if the verdict has one) and ask for the
+        whole corrected script."""
+        pictures = (verdict.picture,) if verdict.picture else ()
+        return self.agent.ask(render("sga_feedback.j2", attempt=attempt, failure=verdict.failure), pictures)
 
     def generate(
         self, subtask: Subtask, judge: Judge, max_attempts: int = 5, before: Sequence[Subtask] = ()

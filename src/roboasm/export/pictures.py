@@ -32,7 +32,7 @@ from roboasm.workcell.layout import Layout
 from roboasm.workcell.render import write_png
 from roboasm.workcell.state import CellState
 
-__all__ = ["CLOSE_UP", "INITIAL", "PictureError", "close_up", "failure_key", "render_steps"]
+__all__ = ["CLOSE_UP", "INITIAL", "PictureError", "close_up", "collision_png", "failure_key", "render_steps"]
 
 INITIAL = "initial"
 """The key (and file stem) of the picture of the cell before the first subtask."""
@@ -95,6 +95,20 @@ def render_steps(
             paths[key] = folder / f"{key}.png"
             write_png(paths[key], _collision_picture(cell, draw, _state(key, state), fields))
     return paths
+
+
+def collision_png(
+    layout: Layout, state: CellState, fields: dict[str, Any], size: tuple[int, int] = (640, 480)
+) -> bytes | None:
+    """The picture of a collision (see :func:`render_steps`) as PNG bytes, from the state its
+    subtask started in; None if the failure names no robot, joints and pair."""
+    from roboasm.workcell.render import png_bytes
+
+    if not {"robot", "joints", "body_a", "body_b"} <= set(fields):
+        return None
+    cell = Cell(layout)
+    with _renderer(cell.model, size) as draw:
+        return png_bytes(_collision_picture(cell, draw, state, fields))
 
 
 def failure_key(step: str, attempt: int) -> str:

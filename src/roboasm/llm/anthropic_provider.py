@@ -141,10 +141,18 @@ def to_wire(messages: list[Message]) -> tuple[list[dict[str, Any]], list[dict[st
 
 
 def _wire_message(message: Message, *, cached: bool) -> dict[str, Any]:
-    if not cached:
+    """A message as the Messages API takes it: its pictures (base64 PNG image blocks) before its
+    text, as Anthropic advises; the cache breakpoint on the last block."""
+    if not cached and not message.images:
         return {"role": message.role, "content": message.content}
-    block = {"type": "text", "text": message.content, "cache_control": {"type": "ephemeral"}}
-    return {"role": message.role, "content": [block]}
+    pictures: list[dict[str, Any]] = [
+        {"type": "image", "source": {"type": "base64", "media_type": "image/png", "data": b}}
+        for b in message.images
+    ]
+    blocks = [*pictures, {"type": "text", "text": message.content}]
+    if cached:
+        blocks[-1]["cache_control"] = {"type": "ephemeral"}
+    return {"role": message.role, "content": blocks}
 
 
 def _explanation(reply: WireMessage) -> str:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import json
 from typing import Any, Literal, Protocol
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, SerializerFunctionWrapHandler, model_serializer
 
 from roboasm.errors import RoboasmError
 
@@ -30,10 +30,20 @@ class _Frozen(BaseModel):
 
 
 class Message(_Frozen):
-    """One chat message."""
+    """One chat message; ``images``: PNG pictures sent with it (base64), for models that can see."""
 
     role: Literal["system", "user", "assistant"]
     content: str
+    images: tuple[str, ...] = ()
+
+    @model_serializer(mode="wrap")
+    def _no_empty_images(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        """A message without pictures is written as before they existed: role and content (stored
+        runs, recordings and histories compare and read back the same)."""
+        data: dict[str, Any] = handler(self)
+        if not self.images:
+            data.pop("images", None)
+        return data
 
 
 class Usage(_Frozen):

@@ -28,10 +28,13 @@ and for several processes sharing one folder:
 
 from __future__ import annotations
 
+import base64
+import hashlib
 import json
 import math
 import os
 import re
+import struct
 import threading
 import time
 import uuid
@@ -39,11 +42,22 @@ from pathlib import Path
 
 from roboasm.llm.base import Message, ProviderTimeoutError, Reply, Usage
 
-__all__ = ["CHARS_PER_TOKEN", "ESTIMATED_MODEL", "FileExchange", "estimate_tokens", "estimate_usage"]
+__all__ = [
+    "CHARS_PER_TOKEN",
+    "ESTIMATED_MODEL",
+    "PIXELS_PER_TOKEN",
+    "FileExchange",
+    "estimate_tokens",
+    "estimate_usage",
+    "image_tokens",
+]
 
 CHARS_PER_TOKEN = 4.0
 """Characters per token, to estimate usage: the usual rule of thumb of about 4 characters of English
 text per token for the GPT and Claude tokenizers (code and other languages differ). An estimate."""
+PIXELS_PER_TOKEN = 750.0
+"""Pixels per token of a picture: Anthropic's published estimate (tokens = width x height / 750);
+OpenAI's tiles (85 + 170 per 512 px tile) give about the same for a 640 x 480 picture. An estimate."""
 
 ESTIMATED_MODEL = "files (tokens estimated)"
 """The model name of a ``files:`` reply, so reports can tell its tokens are estimated."""
@@ -57,9 +71,18 @@ def estimate_tokens(chars: int) -> int:
 
 
 def estimate_usage(messages: list[Message], text: str) -> Usage:
-    """Estimated usage: input from the characters of every message's content, output from ``text``."""
+    """Estimated usage: input from the characters of every message's content and its pictures,
+    output from ``text``."""
     sent = sum(len(m.content) for m in messages)
-    return Usage(input_tokens=estimate_tokens(sent), output_tokens=estimate_tokens(len(text)))
+    pictures = sum(image_tokens(b) for m in messages for b in m.images)
+    return Usage(input_tokens=estimate_tokens(sent) + pictures, output_tokens=estimate_tokens(len(text)))
+
+
+def image_tokens(png_base64: str) -> int:
+    """Tokens a picture costs: width x height / :data:`PIXELS_PER_TOKEN` (from its PNG header)."""
+    head = base64.b64decode(png_base64[:44])
+    width, height = (int(v) for v in struct.unpack(">II", head[16:24]))
+    return math.ceil(width * height / PIXELS_PER_TOKEN)
 
 
 class FileExchange:
@@ -77,8 +100,10 @@ class FileExchange:
         return f"files:{self.folder}"
 
     def complete(self, messages: list[Message]) -> Reply:
-        """Write the request, wait for the whole reply file, return its text with estimated usage."""
-        body = json.dumps({"messages": [m.model_dump() for m in messages]}, indent=2)
+        """Write the request, wait for the whole reply file, return its text with estimated usage.
+        A message's pictures are written beside it (``image-<digest>.png``), named in its
+        ``images``."""
+        body = json.dumps({"messages": [self._dumped(m) for m in messages]}, indent=2)
         tmp = self.folder / f".request-{uuid.uuid4().hex}.tmp"
         tmp.write_text(body, encoding="utf-8")
         try:
@@ -87,6 +112,16 @@ class FileExchange:
             tmp.unlink(missing_ok=True)
         text = self._wait(self.folder / f"reply-{number:04d}.txt")
         return Reply(text=text, model=ESTIMATED_MODEL, usage=estimate_usage(messages, text))
+
+    def _dumped(self, message: Message) -> dict[str, object]:
+        names = []
+        for picture in message.images:
+            data = base64.b64decode(picture)
+            file = self.folder / f"image-{hashlib.sha256(data).hexdigest()[:16]}.png"
+            if not file.exists():
+                file.write_bytes(data)
+            names.append(file.name)
+        return message.model_dump() | ({"images": names} if names else {})
 
     def _highest(self) -> int:
         """The highest number a request or reply in the folder has (0 if none)."""

@@ -47,7 +47,7 @@ class OpenAIProvider:
 
     def complete(self, messages: list[Message]) -> Reply:
         """One chat completion; SDK failures and refusals become ProviderError."""
-        sent: Any = [{"role": m.role, "content": m.content} for m in messages]
+        sent: Any = [_wire(m) for m in messages]
         try:
             text, refusal, model, usage = self._streamed(sent) if self.stream else self._whole(sent)
         except self._openai.APITimeoutError as exc:
@@ -99,3 +99,14 @@ def _usage(usage: Any) -> Usage:
         output_tokens=int(usage.completion_tokens or 0),
         cached_tokens=cached,
     )
+
+
+def _wire(message: Message) -> dict[str, Any]:
+    """A chat message in the Chat Completions format; one with pictures as content parts, the
+    text first, each picture a ``data:`` URL."""
+    if not message.images:
+        return {"role": message.role, "content": message.content}
+    pictures = [
+        {"type": "image_url", "image_url": {"url": f"data:image/png;base64,{b}"}} for b in message.images
+    ]
+    return {"role": message.role, "content": [{"type": "text", "text": message.content}, *pictures]}

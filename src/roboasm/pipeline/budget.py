@@ -33,6 +33,9 @@ class RunOptions(BaseModel):
     )
     parallel: int = Field(default=1, ge=1, le=64, description="Model calls in flight at once.")
     pictures: bool = True
+    vision: bool = Field(
+        default=False, description="Send a failed attempt's collision picture with its error."
+    )
 
 
 class StopConditionError(RoboasmError):

@@ -14,6 +14,8 @@ the run stops on any stop condition and says why.
 
 from __future__ import annotations
 
+import base64
+import dataclasses
 import functools
 import time
 from collections.abc import Callable, Sequence
@@ -202,7 +204,7 @@ class Pipeline:
         def judged(timed: tuple[Reply, float], attempt: int) -> Judgement:
             reply, seconds = timed
             mark, start = len(sim.log), time.monotonic()
-            verdict = judge(reply.text, attempt)
+            verdict = self._seen(judge(reply.text, attempt), sim)
             self._record(
                 job, subtask, attempt, reply, verdict, seconds=seconds, judged=time.monotonic() - start
             )
@@ -251,6 +253,21 @@ class Pipeline:
         spent = f"{self.provider.budget.calls} calls, {self.provider.budget.tokens} tokens so far"
         self.say(f"{subtask.id} {subtask.behavior.value}: verified (attempt {attempt}; {spent})")
         del self.jobs[position]
+
+    def _seen(self, verdict: Judgement, sim: Simulation) -> Judgement:
+        """With ``--vision``, a collision's verdict carries its picture, from the state the subtask
+        started in (the simulation's, as a failed attempt leaves it)."""
+        if not self.options.vision or verdict.failure is None:
+            return verdict
+        from roboasm.export.pictures import PictureError, collision_png
+
+        try:
+            png = collision_png(sim.layout, sim.snapshot(), dict(verdict.failure.fields))
+        except PictureError:
+            return verdict
+        return (
+            verdict if png is None else dataclasses.replace(verdict, picture=base64.b64encode(png).decode())
+        )
 
     def _next(self, job: _Job, subtask: Subtask, attempt: int, verdict: Judgement) -> tuple[Reply, float]:
         """The reply after a failed one: the SGA revises, or writes anew if a reused script failed."""

@@ -48,7 +48,7 @@ CREATE TABLE IF NOT EXISTS texts (hash TEXT PRIMARY KEY, content TEXT NOT NULL);
 whole table, prompts and all (a 100-part run: 452 counts, 1.9 s, growing with the square of the
 parts); a run stored before the index gets it when opened.
 
-An attempt's ``messages`` column lists ``[role, hash]`` pairs into ``texts``: every attempt sends
+An attempt's ``messages`` column lists ``[role, hash, [picture hashes]]`` into ``texts``: every attempt sends
 the assembly information and the API reference again, so storing them per attempt grew with parts
 x attempts (a 100-part run: 190 kB an attempt, a 150 MB database). A run stored before keeps its
 messages inside ``record`` (``messages`` NULL), and reads back the same."""
@@ -119,7 +119,7 @@ class RunStore:
 
     def add_attempt(self, record: AttemptRecord) -> None:
         """One judged reply; each distinct message text it sent is stored once for the whole run."""
-        pairs = [[m.role, self._text(m.content)] for m in record.messages]
+        pairs = [[m.role, self._text(m.content), [self._text(b) for b in m.images]] for m in record.messages]
         body = record.model_copy(update={"messages": []}).model_dump_json()
         self._db.execute(
             "INSERT INTO attempts (step, record, messages) VALUES (?, ?, ?)",
@@ -186,7 +186,10 @@ def _attempt(text: str, pairs: str | None, texts: dict[str, str]) -> AttemptReco
     record = AttemptRecord.model_validate_json(text)
     if pairs is None:
         return record
-    messages = [Message(role=role, content=texts[key]) for role, key in json.loads(pairs)]
+    messages = [
+        Message(role=role, content=texts[key], images=tuple(texts[i] for i in images[0]) if images else ())
+        for role, key, *images in json.loads(pairs)
+    ]
     return record.model_copy(update={"messages": messages})
 
 

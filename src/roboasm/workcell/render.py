@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 
 from roboasm.errors import InputError, valid_names
 
-__all__ = ["render_image", "write_png"]
+__all__ = ["png_bytes", "render_image", "write_png"]
 
 
 def _ensure_gl() -> None:
@@ -47,6 +47,12 @@ def render_image(
 
 def write_png(path: Path, image: NDArray[np.uint8]) -> None:
     """Write an RGB array as a PNG file (stdlib zlib; no imaging library needed)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(png_bytes(image))
+
+
+def png_bytes(image: NDArray[np.uint8]) -> bytes:
+    """An RGB array as the bytes of a PNG file."""
     height, width, _ = image.shape
     raw = b"".join(b"\x00" + image[row].tobytes() for row in range(height))
 
@@ -56,11 +62,9 @@ def write_png(path: Path, image: NDArray[np.uint8]) -> None:
         )
 
     header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
-    png = (
+    return (
         b"\x89PNG\r\n\x1a\n"
         + chunk(b"IHDR", header)
         + chunk(b"IDAT", zlib.compress(raw, 6))
         + chunk(b"IEND", b"")
     )
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_bytes(png)
