@@ -193,3 +193,88 @@ def test_roboasm_view_writes_the_page_and_serves_it(tmp_path: Path) -> None:
     finally:
         server.terminate()
         server.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def collided(built: Built, record: RunRecord) -> RunRecord:
+    """The record with a failed first attempt at s02: robot_right's shoulder drops its arm onto the
+    rack, the motion log and the failure as a run stores them."""
+    from roboasm.api.errors import CollisionError
+    from roboasm.workcell.sim import Simulation
+
+    step = record.steps[1]
+    sim = Simulation(built.layout)
+    assert record.steps[0].state_after is not None
+    sim.restore(CellState.model_validate(record.steps[0].state_after))
+    arm = sim.workcell.robot("robot_right")
+    arm.move_joints([v + 0.2 * (k == 0) for k, v in enumerate(arm.joints())])  # a move that works
+    low = list(arm.joints())
+    low[1] += 1.2
+    with pytest.raises(CollisionError) as caught:
+        arm.move_joints(low)
+    failure = {"stage": "run", "kind": "CollisionError", "message": str(caught.value), "line": 3}
+    failure["fields"] = caught.value.fields()
+    failed = step.attempts[0].model_copy(
+        update={
+            "passed": False,
+            "stage": "run",
+            "failure": failure,
+            "log": list(sim.log),
+            "feedback": "collision",
+        }
+    )
+    steps = [
+        record.steps[0],
+        step.model_copy(update={"attempts": [failed, *step.attempts[1:]]}),
+        *record.steps[2:],
+    ]
+    return record.model_copy(update={"steps": steps})
+
+
+def test_a_failed_attempt_plays_after_the_run_to_where_it_failed(built: Built, collided: RunRecord) -> None:
+    """``--attempts``: the attempt's segment starts where its subtask started and ends with its
+    robot at the joints the error names."""
+    view = view_data(collided, built.layout, attempts=True)
+    plain = view_data(collided, built.layout)
+    extra = [m for m in view.marks if m["attempt"] is not None]
+    assert [m["id"] for m in extra] == ["s02"] and not [m for m in plain.marks if m["attempt"] is not None]
+    pair = extra[0]["pair"]
+    assert len(pair) == 2 and pair[0].startswith("robot_right/")
+    start, end = extra[0]["frame"], len(view.frames) - 1
+    fields = collided.steps[1].attempts[0].failure["fields"]  # type: ignore[index]
+    cell = Cell(built.layout)
+    before = CellState.model_validate(collided.steps[0].state_after)
+    cell.apply(before)
+    assert _pose(view, start, "robot_right/link2")[:3] == pytest.approx(
+        cell.data.xpos[_body(cell, "robot_right/link2")], abs=1e-5
+    )
+    cell.apply(before.model_copy(update={"joints": before.joints | {"robot_right": tuple(fields["joints"])}}))
+    assert _pose(view, end, "robot_right/link2")[:3] == pytest.approx(
+        cell.data.xpos[_body(cell, "robot_right/link2")], abs=1e-5
+    )
+    assert end - start > 2, "the commands before the failing one are played"
+
+
+def _body(cell: Cell, name: str) -> int:
+    import mujoco
+
+    return int(mujoco.mj_name2id(cell.model, mujoco.mjtObj.mjOBJ_BODY, name))
+
+
+def test_in_the_browser_the_colliding_pair_is_magenta_where_the_attempt_failed(
+    browser: Any, built: Built, collided: RunRecord, tmp_path: Path
+) -> None:
+    path = write_view(collided, built.layout, tmp_path, attempts=True)
+    tab = browser.new_page(viewport={"width": 960, "height": 600})
+    errors: list[str] = []
+    tab.on("pageerror", lambda e: errors.append(str(e)))
+    tab.goto(path.as_uri())
+    tab.wait_for_function("window.roboasmView && window.roboasmView.ready")
+    mark = tab.evaluate("window.roboasmView.marks.find((m) => m.attempt !== null)")
+    body = mark["pair"][0]
+    tab.evaluate("window.roboasmView.setFrame(window.roboasmView.frames - 1)")
+    assert tab.evaluate(f"window.roboasmView.colorOf('{body}')") == pytest.approx([0.95, 0.0, 0.95], abs=1e-6)
+    tab.evaluate(f"window.roboasmView.setFrame({mark['frame']})")
+    assert tab.evaluate(f"window.roboasmView.colorOf('{body}')") != pytest.approx([0.95, 0.0, 0.95], abs=1e-6)
+    assert errors == [] and "attempt 1" in tab.locator("#now").inner_text()
+    tab.close()

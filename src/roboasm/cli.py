@@ -324,11 +324,14 @@ def replay_command(run_: str) -> None:
 @click.argument("run_", metavar="RUN")
 @click.option("--out", type=click.Path(path_type=Path), default=None, help="Default: RUN/view.")
 @click.option("--serve", is_flag=True, help="Then serve it on 127.0.0.1 until interrupted.")
-def view_command(run_: str, out: Path | None, serve: bool) -> None:
+@click.option(
+    "--attempts", is_flag=True, help="Each failed attempt too, to where it failed, the colliding pair marked."
+)
+def view_command(run_: str, out: Path | None, serve: bool, attempts: bool) -> None:
     """Write RUN's 3D view: one self-contained page (index.html) that plays the verified motion."""
     from roboasm.pipeline.jobs import view_run
 
-    page = view_run(run_, out)
+    page = view_run(run_, out, attempts=attempts)
     click.echo(str(page))
     if serve:
         _serve(page)

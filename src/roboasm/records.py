@@ -40,6 +40,10 @@ class AttemptRecord(_Model):
     reply: str = ""
     script: str | None = None
     messages: list[Message] = Field(default_factory=list, description="The whole history as sent.")
+    log: list[LogEntry] = Field(
+        default_factory=list,
+        description="A failed attempt's motion log, to its failing command (a verified one's is its step's).",
+    )
     model: str = ""
     input_tokens: int = 0
     output_tokens: int = 0

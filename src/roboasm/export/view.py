@@ -11,7 +11,10 @@ world pose.
 
 The page inlines three.js (``vendor/three.cjs``, MIT, from the npm registry) and the data, and
 loads nothing from anywhere. It exposes ``window.roboasmView`` (frames, subtask marks,
-``setFrame(k)``, ``bodyPosition(name)``), so a browser test can read what it shows.
+``setFrame(k)``, ``bodyPosition(name)``, ``colorOf(name)``), so a browser test can read what it
+shows. With ``attempts``, each failed attempt that moved follows the verified run as its own
+segment: its subtask's start, its commands to the failing one, its robot at the joints the error
+names, where the colliding pair is drawn magenta.
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from roboasm.api.types import LogEntry
-from roboasm.records import RunRecord
+from roboasm.records import AttemptRecord, RunRecord, StepRecord
 from roboasm.templating import strict_environment
 from roboasm.workcell.cell import Cell
 from roboasm.workcell.layout import Layout
@@ -68,8 +71,9 @@ class ViewData:
         return json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
 
 
-def view_data(record: RunRecord, layout: Layout) -> ViewData:
-    """The scene of ``layout`` and the verified motion of ``record`` on it."""
+def view_data(record: RunRecord, layout: Layout, *, attempts: bool = False) -> ViewData:
+    """The scene of ``layout`` and the verified motion of ``record`` on it; with ``attempts``, then
+    each failed attempt that moved, from its subtask's start to where it failed."""
     cell = Cell(layout)
     view = _scene(cell)
     state = CellState.model_validate(record.initial_state) if record.initial_state else cell.state
@@ -83,15 +87,53 @@ def view_data(record: RunRecord, layout: Layout) -> ViewData:
             state = CellState.model_validate(step.state_after)
             cell.apply(state)
             view.frames.append(_poses(cell))
+    if attempts:
+        for before, step, attempt in _failed(record, cell.state):
+            _play_attempt(cell, view, before, step.subtask, attempt)
     return view
 
 
-def write_view(record: RunRecord, layout: Layout, folder: Path) -> Path:
-    """Write ``folder/index.html``, the run's 3D view; returns its path."""
+def _failed(record: RunRecord, first: CellState) -> list[tuple[CellState, StepRecord, AttemptRecord]]:
+    """Each failed attempt with a motion log, with the state its subtask started from."""
+    out = []
+    before = CellState.model_validate(record.initial_state) if record.initial_state else first
+    for step in record.steps:
+        out += [(before, step, a) for a in step.attempts if not a.passed and a.log]
+        if step.status == "verified" and step.state_after is not None:
+            before = CellState.model_validate(step.state_after)
+    return out
+
+
+def _play_attempt(
+    cell: Cell, view: ViewData, before: CellState, subtask: Any, attempt: AttemptRecord
+) -> None:
+    """A failed attempt's segment: its commands replayed, then its robot at the failing joints."""
+    cell.apply(before)
+    mark = _mark(subtask, attempt.script or "", len(view.frames))
+    fields = (attempt.failure or {}).get("fields") or {}
+    pair = [str(fields[k]) for k in ("body_a", "body_b") if k in fields]
+    view.marks.append(
+        mark | {"attempt": attempt.attempt, "failure": attempt.feedback.split("\n")[0], "pair": pair}
+    )
+    view.frames.append(_poses(cell))
+    state = before
+    for entry in attempt.log:
+        state = _replay(cell, state, entry, view)
+    if "robot" in fields and "joints" in fields:
+        joints = tuple(float(v) for v in fields["joints"])
+        cell.apply(state.model_copy(update={"joints": state.joints | {str(fields["robot"]): joints}}))
+        view.frames.append(_poses(cell))
+
+
+def write_view(record: RunRecord, layout: Layout, folder: Path, *, attempts: bool = False) -> Path:
+    """Write ``folder/index.html``, the run's 3D view (with ``attempts``, the failed attempts
+    too); returns its path."""
     page = strict_environment("roboasm.export", "templates").get_template("view.html.j2")
     three = resources.files("roboasm.export").joinpath("vendor/three.cjs").read_text(encoding="utf-8")
     html = page.render(
-        title=f"roboasm view: {record.run_id}", three=three, data=view_data(record, layout).to_json()
+        title=f"roboasm view: {record.run_id}",
+        three=three,
+        data=view_data(record, layout, attempts=attempts).to_json(),
     )
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / "index.html"
@@ -106,6 +148,8 @@ def _mark(subtask: Any, script: str, frame: int) -> dict[str, Any]:
         "description": subtask.description,
         "frame": frame,
         "script": script,
+        "attempt": None,
+        "pair": [],
     }
 
 
@@ -129,7 +173,10 @@ def _geom(m: Any, g: int) -> dict[str, Any]:
     mat = int(m.geom_matid[g])
     rgba = m.mat_rgba[mat] if mat >= 0 else m.geom_rgba[g]
     kind = _GEOM_NAMES.get(int(m.geom_type[g]), "other")
+    import mujoco
+
     return {
+        "name": mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or "",
         "body": int(m.geom_bodyid[g]),
         "type": kind,
         "size": [round(float(v), 6) for v in m.geom_size[g]],

@@ -245,15 +245,16 @@ def report_run(run: str | Path, *, pictures: bool = True) -> Outputs:
     return write_outputs(record, load_layout(Path(record.design)), folder, pictures=pictures)
 
 
-def view_run(run: str | Path, out: Path | None = None) -> Path:
-    """``roboasm view``: write the run's 3D view (``index.html``) into ``out`` (default RUN/view)."""
+def view_run(run: str | Path, out: Path | None = None, *, attempts: bool = False) -> Path:
+    """``roboasm view``: write the run's 3D view (``index.html``) into ``out`` (default RUN/view);
+    with ``attempts``, the failed attempts too."""
     from roboasm.export.view import write_view
 
     folder = run_folder(run)
     store = RunStore.open(folder)
     record = store.load()
     store.close()
-    return write_view(record, load_layout(Path(record.design)), out or folder / "view")
+    return write_view(record, load_layout(Path(record.design)), out or folder / "view", attempts=attempts)
 
 
 def export_run(run: str | Path, fmt: str, out: Path | None = None) -> list[str]:

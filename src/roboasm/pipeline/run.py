@@ -27,6 +27,7 @@ from roboasm.agents.cycle import attempt_cycle
 from roboasm.agents.plans import plan_json
 from roboasm.agents.sga import Judgement, ScriptGenerationAgent
 from roboasm.agents.tda import TaskDecompositionAgent
+from roboasm.api.types import LogEntry
 from roboasm.errors import InputError
 from roboasm.failures import Failure
 from roboasm.llm.base import ProviderError, Reply
@@ -205,8 +206,16 @@ class Pipeline:
             reply, seconds = timed
             mark, start = len(sim.log), time.monotonic()
             verdict = self._seen(judge(reply.text, attempt), sim)
+            log = [] if verdict.passed else sim.log[mark:]
             self._record(
-                job, subtask, attempt, reply, verdict, seconds=seconds, judged=time.monotonic() - start
+                job,
+                subtask,
+                attempt,
+                reply,
+                verdict,
+                seconds=seconds,
+                judged=time.monotonic() - start,
+                log=log,
             )
             if verdict.passed:
                 self._verified(job, subtask, verdict, position=position, attempt=attempt, sim=sim, mark=mark)
@@ -288,6 +297,7 @@ class Pipeline:
         *,
         seconds: float,
         judged: float,
+        log: Sequence[LogEntry] = (),
     ) -> None:
         self.store.add_attempt(
             AttemptRecord(
@@ -308,6 +318,7 @@ class Pipeline:
                 model_seconds=round(seconds, 4),
                 judge_seconds=round(judged, 4),
                 created=now(),
+                log=list(log),
             )
         )
 
