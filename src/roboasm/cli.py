@@ -176,14 +176,20 @@ def _say(line: str) -> None:
 @click.option(
     "--workcell", type=click.Path(path_type=Path), default=None, help="Start from your workcell.toml."
 )
-def init(cad: Path, out: Path | None, workcell: Path | None) -> None:
-    """Make a design folder for CAD (a STEP assembly or a Fusion 360 Gallery JSON), ready for roboasm run.
+@click.option(
+    "--base",
+    default=None,
+    help="The base part (id, CAD name or instance path); default: sequence.yaml's first step, else init's.",
+)
+def init(cad: Path, out: Path | None, workcell: Path | None, base: str | None) -> None:
+    """Make a design folder for CAD (a STEP assembly, a Fusion 360 Gallery JSON or a mesh folder),
+    ready for roboasm run.
 
     Exit code 0 when it is ready, 1 when it is not (the folder is kept, the summary says why).
     """
     from roboasm.pipeline.init import init_design
 
-    report = init_design(cad, out, workcell)
+    report = init_design(cad, out, workcell, base)
     for line in report.lines():
         _say(line)
     if not report.ready:

@@ -73,8 +73,11 @@ class InitReport:
         return not self.problems and not self.unholdable
 
 
-def init_design(source: Path, out: Path | None = None, workcell: Path | None = None) -> InitReport:
-    """Make a design folder for the assembly in ``source``."""
+def init_design(
+    source: Path, out: Path | None = None, workcell: Path | None = None, base: str | None = None
+) -> InitReport:
+    """Make a design folder for the assembly in ``source``; ``base`` (a part id, CAD name or
+    instance path) is the engineer's base part, else init chooses it."""
     from roboasm.design.extract import read_cad
 
     raw = read_cad(source)
@@ -87,7 +90,7 @@ def init_design(source: Path, out: Path | None = None, workcell: Path | None = N
     folder = out or Path(_design_name(source))
     cad = _prepare(folder, source, raw.format)
     guessed = _write_sidecars(folder, source, cad, raw.parts)
-    return _extract_and_equip(folder, workcell, guessed)
+    return _extract_and_equip(folder, workcell, guessed, base)
 
 
 def _design_name(source: Path) -> str:
@@ -172,7 +175,7 @@ def _guess(part: RawPart, shapes: dict[str, ShapeGuess | None]) -> dict[str, obj
     return {"description": text, "class": klass, "material": material, "guess": True}
 
 
-def _extract_and_equip(folder: Path, workcell: Path | None, guessed: int) -> InitReport:
+def _extract_and_equip(folder: Path, workcell: Path | None, guessed: int, given: str | None) -> InitReport:
     from roboasm.design.jobs import extract_to_files
     from roboasm.planning.autocell import load_default_cell
     from roboasm.planning.grasps import shapes
@@ -192,7 +195,7 @@ def _extract_and_equip(folder: Path, workcell: Path | None, guessed: int) -> Ini
         done = equipped[(part, up)] = _equip(folder, base, source, first if same else None)
         return done.stage, tuple(done.problems)
 
-    setup = choose_setup(first, shapes(first, folder), attempt)
+    setup = choose_setup(first, shapes(first, folder), attempt, _base_part(first, given, folder))
     key = (setup.chosen.base, setup.chosen.up)
     if key != (setup.tried[-1].base, setup.tried[-1].up):  # the files hold the last one tried
         attempt(*key)
@@ -217,6 +220,25 @@ def _extract_and_equip(folder: Path, workcell: Path | None, guessed: int) -> Ini
         problems,
         assembly.name,
     )
+
+
+def _base_part(assembly: Assembly, given: str | None, folder: Path) -> str | None:
+    """The engineer's base part (an id): ``--base``, else the first step of a given sequence.yaml;
+    one clear error where they disagree; None to let init choose."""
+    from roboasm.design.sequence import PartIndex
+
+    index = PartIndex(
+        [p.id for p in assembly.parts], [p.name for p in assembly.parts], [p.path for p in assembly.parts]
+    )
+    chosen = None if given is None else assembly.parts[index.resolve(given, "--base")].id
+    first = assembly.sequence[0].part if assembly.sequence and not assembly.sequence_derived else None
+    if chosen is not None and first is not None and chosen != first:
+        raise InputError(
+            f"--base {given} is {chosen}, but sequence.yaml starts with {first} (its base part)",
+            str(folder / "sequence.yaml"),
+            f"start the sequence with {chosen}, or give --base {first}",
+        )
+    return chosen or first
 
 
 @dataclass(frozen=True)

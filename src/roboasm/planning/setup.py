@@ -99,9 +99,12 @@ class Setup:
         return out
 
 
-def choose_setup(assembly: Assembly, geo: dict[str, Shape], attempt: Attempt) -> Setup:
-    """Try the candidates of ``assembly`` (any extraction of it; ``geo`` its shapes) in order."""
-    order = candidates(assembly, geo)
+def choose_setup(
+    assembly: Assembly, geo: dict[str, Shape], attempt: Attempt, given: str | None = None
+) -> Setup:
+    """Try the candidates of ``assembly`` (any extraction of it; ``geo`` its shapes) in order;
+    ``given`` (a part id), the engineer's base part: only its orientations are tried."""
+    order = [c for c in candidates(assembly, geo) if given is None or c[0] == given]
     tried: list[Candidate] = []
     for base, up in order[:MOST_CANDIDATES]:
         part = assembly.part(base)
