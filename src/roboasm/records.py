@@ -89,6 +89,17 @@ class RunRecord(_Model):
         """The verified steps, in plan order."""
         return [s for s in self.steps if s.status == "verified"]
 
+    def starts(self) -> list[tuple[dict[str, Any] | None, StepRecord]]:
+        """Each step with the cell state (JSON) it started from: the initial state, then the end of
+        the last verified step before it (None where the run recorded no initial state)."""
+        out: list[tuple[dict[str, Any] | None, StepRecord]] = []
+        before = self.initial_state
+        for step in self.steps:
+            out.append((before, step))
+            if step.status == "verified" and step.state_after is not None:
+                before = step.state_after
+        return out
+
     def totals(self) -> dict[str, float]:
         """Model calls, tokens, cost and seconds over every attempt (plan attempts counted as calls)."""
         attempts = [a for s in self.steps for a in s.attempts]

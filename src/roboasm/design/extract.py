@@ -23,6 +23,7 @@ from roboasm.design.folder import (
     load_descriptions,
     load_sequence,
 )
+from roboasm.design.geometry import to_mm
 from roboasm.design.model import (
     Assembly,
     BoundingBox,
@@ -201,14 +202,14 @@ class _Builder(RelationsMixin):
 
         if any(p.shape is None for p in self.raw.parts):
             return None
-        return [place(p.shape, _mm(to_asm @ p.placement)) for p in self.raw.parts]
+        return [place(p.shape, to_mm(to_asm @ p.placement)) for p in self.raw.parts]
 
     def _placed_cylinders(self, to_asm: NDArray[np.float64]) -> list[list[Any] | None] | None:
         from roboasm.design.mesh_solids import placed_cylinders
 
         if all(p.cylinders is None for p in self.raw.parts):
             return None
-        return [placed_cylinders(p.cylinders, _mm(to_asm @ p.placement)) for p in self.raw.parts]
+        return [placed_cylinders(p.cylinders, to_mm(to_asm @ p.placement)) for p in self.raw.parts]
 
     def _props(self, to_asm: NDArray[np.float64], shapes: list[Any] | None = None) -> list[RawGeometry]:
         from roboasm.design.geometry import shape_props
@@ -223,7 +224,7 @@ class _Builder(RelationsMixin):
                 raise CadError(f"part {p.path!r} has neither geometry nor mass properties", self.raw.file)
             from roboasm.design.geometry import place, shape_props
 
-            return shape_props(place(p.shape, _mm(to_asm @ p.placement)))
+            return shape_props(place(p.shape, to_mm(to_asm @ p.placement)))
         g = p.geometry
         lo, hi = moved(g.bbox_min, g.bbox_max, to_asm)
         com = (to_asm @ np.append(g.center_of_mass, 1.0))[:3]
@@ -293,7 +294,7 @@ class _Builder(RelationsMixin):
         from roboasm.design.disassembly import derive_removals
 
         pairs = [pair for _, pair in contacts]
-        instances = [(_product_key(p.product), _mm(self.to_asm @ p.placement)) for p in self.raw.parts]
+        instances = [(_product_key(p.product), to_mm(self.to_asm @ p.placement)) for p in self.raw.parts]
         removals, stuck = derive_removals(shapes, pairs, fits, base, instances, holdable=self.holdable)
         if stuck:
             names = ", ".join(f"{self.ids[i]} ({self.raw.parts[i].name})" for i in stuck)
@@ -309,12 +310,6 @@ def _product_key(product: str) -> str:
     """A safe, readable file stem for a product name."""
     key = "".join(c.lower() if c.isalnum() else "_" for c in product).strip("_")
     return "_".join(filter(None, key.split("_"))) or "part"
-
-
-def _mm(m: NDArray[np.float64]) -> NDArray[np.float64]:
-    out = m.copy()
-    out[:3, 3] *= 1e3
-    return out
 
 
 def upright(up: str) -> NDArray[np.float64]:

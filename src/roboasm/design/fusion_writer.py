@@ -93,9 +93,9 @@ def _body(body: str) -> dict[str, Any]:
 
 def _properties(part: RawPart) -> dict[str, Any]:
     """Root-frame mass properties in Fusion's units, from the part's shape."""
-    from roboasm.design.geometry import place, shape_props
+    from roboasm.design.geometry import place, shape_props, to_mm
 
-    placed = shape_props(place(part.shape, _mm(part.placement)))
+    placed = shape_props(place(part.shape, to_mm(part.placement)))
     volume = placed.volume * _CM_PER_M**3
     density = part.density * 1e-6 if part.density else _STEEL_KG_PER_CM3
     return {
@@ -113,12 +113,6 @@ def _coordinate_system(m: NDArray[np.float64]) -> dict[str, Any]:
 
 def _point(v: NDArray[np.float64]) -> dict[str, float]:
     return {c: float(x) for c, x in zip("xyz", v, strict=True)}
-
-
-def _mm(m: NDArray[np.float64]) -> NDArray[np.float64]:
-    out = m.copy()
-    out[:3, 3] *= 1e3
-    return out
 
 
 def _write_obj(shape: Any, key: str, path: Path) -> None:

@@ -31,6 +31,7 @@ __all__ = [
     "place",
     "shape_bbox",
     "shape_props",
+    "to_mm",
 ]
 
 CONTACT_TOLERANCE_MM = 0.1
@@ -52,6 +53,13 @@ class CylinderFit:
     axis: NDArray[np.float64]
     origin: NDArray[np.float64]
     clearance: float
+
+
+def to_mm(m: NDArray[np.float64]) -> NDArray[np.float64]:
+    """A 4x4 placement in metres with its translation in millimetres (what :func:`place` takes)."""
+    out = m.copy()
+    out[:3, 3] *= 1e3
+    return out
 
 
 def place(shape: Any, matrix_mm: NDArray[np.float64]) -> Any:

@@ -51,6 +51,8 @@ _NEAREST = 0.12
 """No nearer (m): the gripper holding a small part stays in the picture."""
 _TOOL_SIZE = 0.12
 """What is framed at a TCP (m): a tool, the default rack's largest body being 12 cm long."""
+_PICTURED = frozenset({"robot", "joints", "body_a", "body_b"})
+"""The fields a collision needs for its picture: where the robot was and what it hit."""
 _MARKED = (0.95, 0.0, 0.95, 1.0)
 """The colour a colliding pair is drawn in: magenta, which nothing in the cell is (the tray is red)."""
 _AZIMUTH, _ELEVATION = 90.0, -30.0
@@ -104,7 +106,7 @@ def collision_png(
     subtask started in; None if the failure names no robot, joints and pair."""
     from roboasm.workcell.render import png_bytes
 
-    if not {"robot", "joints", "body_a", "body_b"} <= set(fields):
+    if not set(fields) >= _PICTURED:
         return None
     cell = Cell(layout)
     with _renderer(cell.model, size) as draw:
@@ -119,22 +121,17 @@ def failure_key(step: str, attempt: int) -> str:
 def _collisions(record: RunRecord) -> dict[str, tuple[dict[str, Any], dict[str, Any]]]:
     """Picture key -> (the cell state the subtask started from, the collision's fields), for each
     attempt that failed on a collision whose robot and joints it names."""
-    out: dict[str, tuple[dict[str, Any], dict[str, Any]]] = {}
-    before = record.initial_state
-    for step in record.steps:
-        for a in step.attempts:
-            fields = (a.failure or {}).get("fields") or {}
-            if before is not None and {"robot", "joints", "body_a", "body_b"} <= set(fields):
-                out[failure_key(step.subtask.id, a.attempt)] = (before, fields)
-        if step.status == "verified" and step.state_after is not None:
-            before = step.state_after
-    return out
+    return {
+        failure_key(step.subtask.id, a.attempt): (before, fields)
+        for before, step in record.starts()
+        for a in step.attempts
+        if before is not None and set(fields := (a.failure or {}).get("fields") or {}) >= _PICTURED
+    }
 
 
 def _collision_picture(cell: Cell, draw: Any, state: CellState, fields: dict[str, Any]) -> NDArray[np.uint8]:
     """The cell as the subtask started, the failing robot at the joints where it collided, the
     colliding pair drawn magenta, seen close up between the two."""
-    import mujoco
 
     robot, joints = str(fields["robot"]), tuple(float(v) for v in fields["joints"])
     cell.apply(state.model_copy(update={"joints": state.joints | {robot: joints}}))
@@ -143,13 +140,8 @@ def _collision_picture(cell: Cell, draw: Any, state: CellState, fields: dict[str
     saved = m.geom_rgba[geoms].copy(), m.geom_matid[geoms].copy()
     m.geom_rgba[geoms], m.geom_matid[geoms] = _MARKED, -1
     try:
-        camera = mujoco.MjvCamera()
-        camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-        camera.lookat[:] = np.mean([cell.data.geom_xpos[g] for g in geoms], axis=0) if geoms else (0, 0, 0)
-        fovy = math.radians(float(m.vis.global_.fovy))
-        camera.distance = max(_NEAREST, _TOOL_SIZE * 2 / _SPAN / (2 * math.tan(fovy / 2)))
-        camera.azimuth, camera.elevation = _AZIMUTH, _ELEVATION
-        return np.asarray(draw(cell.data, camera))
+        at = np.mean([cell.data.geom_xpos[g] for g in geoms], axis=0) if geoms else np.zeros(3)
+        return np.asarray(draw(cell.data, _camera(m, at, 2 * _TOOL_SIZE)))
     finally:
         m.geom_rgba[geoms], m.geom_matid[geoms] = saved
 
@@ -168,13 +160,18 @@ def _geoms_of(m: Any, name: str) -> list[int]:
 def close_up(cell: Cell, subtask: Subtask) -> Any:
     """A MuJoCo free camera (``mujoco.MjvCamera``) on where ``subtask`` happened, in the cell's
     present state: its part's box centre, else its tool's or robot's TCP."""
+    return _camera(cell.model, *_focus(cell, subtask))
+
+
+def _camera(model: Any, at: NDArray[np.float64], size: float) -> Any:
+    """A free camera on ``at`` from the front and above, far enough that ``size`` (m) spans
+    :data:`_SPAN` of the picture's height (never nearer than :data:`_NEAREST`)."""
     import mujoco
 
-    at, size = _focus(cell, subtask)
     camera = mujoco.MjvCamera()
     camera.type = mujoco.mjtCamera.mjCAMERA_FREE
     camera.lookat[:] = at
-    fovy = math.radians(float(cell.model.vis.global_.fovy))
+    fovy = math.radians(float(model.vis.global_.fovy))
     camera.distance = max(_NEAREST, size / _SPAN / (2 * math.tan(fovy / 2)))
     camera.azimuth, camera.elevation = _AZIMUTH, _ELEVATION
     return camera

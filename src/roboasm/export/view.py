@@ -95,13 +95,12 @@ def view_data(record: RunRecord, layout: Layout, *, attempts: bool = False) -> V
 
 def _failed(record: RunRecord, first: CellState) -> list[tuple[CellState, StepRecord, AttemptRecord]]:
     """Each failed attempt with a motion log, with the state its subtask started from."""
-    out = []
-    before = CellState.model_validate(record.initial_state) if record.initial_state else first
-    for step in record.steps:
-        out += [(before, step, a) for a in step.attempts if not a.passed and a.log]
-        if step.status == "verified" and step.state_after is not None:
-            before = CellState.model_validate(step.state_after)
-    return out
+    return [
+        (CellState.model_validate(before) if before is not None else first, step, a)
+        for before, step in record.starts()
+        for a in step.attempts
+        if not a.passed and a.log
+    ]
 
 
 def _play_attempt(

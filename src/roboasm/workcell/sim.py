@@ -31,10 +31,10 @@ __all__ = ["Simulation"]
 
 Mat = NDArray[np.float64]
 _RACK_SLIDE = 0.08
-_SAME_BRANCH = 1e-6
-"""IK solutions closer than this (rad, every joint) to the arm's joints are the branch it is on."""
 """Distance (m) tools are slid out of and into their rack slots: twice the depth of a rack shelf (40 mm),
 so the tool is clear of its shelf before it moves sideways."""
+_SAME_BRANCH = 1e-6
+"""IK solutions closer than this (rad, every joint) to the arm's joints are the branch it is on."""
 
 
 class Simulation:
